@@ -1,0 +1,5 @@
+"""``python -m vfcc`` runs the command line."""
+
+from vfcc.cli import main
+
+main()

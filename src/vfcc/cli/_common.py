@@ -1,0 +1,51 @@
+"""Helpers shared by the command modules: JSON output and turning vfcc errors into clean exits."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+import typer
+
+from vfcc.errors import VfccError
+
+
+def to_jsonable(value: Any) -> Any:
+    """Convert numpy scalars/arrays, tuples and dataclass-like dicts into plain JSON values."""
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def print_json(payload: dict[str, Any]) -> None:
+    """Print one JSON object on standard output."""
+    typer.echo(json.dumps(to_jsonable(payload), indent=2))
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Report a :class:`VfccError` as one line on standard error and exit with status 2."""
+    try:
+        yield
+    except VfccError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2) from exc
+
+
+def run_cli(func: Callable[[], None]) -> None:
+    """Run ``func`` converting vfcc errors to a clean exit (for commands without a context manager)."""
+    with user_errors():
+        func()
+    sys.stdout.flush()
