@@ -1,0 +1,35 @@
+"""Shared test fixtures.
+
+Ground-motion records are read from ``../shared/ground-motions`` beside the repository (or from the
+directory in the ``VFCC_GROUND_MOTIONS`` environment variable); tests that need them are skipped when
+the folder is absent. The records are never copied into the repository.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+def ground_motion_directory() -> Path | None:
+    """The folder with the shared PEER records, or None when it is not there."""
+    env = os.environ.get("VFCC_GROUND_MOTIONS")
+    candidates = [Path(env)] if env else []
+    candidates.append(REPO_ROOT.parent / "shared" / "ground-motions")
+    for path in candidates:
+        if path.is_dir() and any(path.rglob("*.AT2")):
+            return path
+    return None
+
+
+@pytest.fixture(scope="session")
+def ground_motion_dir() -> Path:
+    """Path to the shared ground-motion records; skips the test when they are absent."""
+    path = ground_motion_directory()
+    if path is None:
+        pytest.skip("ground-motion records folder (../shared/ground-motions) is absent")
+    return path
