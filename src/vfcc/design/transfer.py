@@ -54,9 +54,7 @@ class TransferParameters:
         object.__setattr__(self, "mu", positive_float("mu", self.mu))
         object.__setattr__(self, "f", positive_float("f", self.f))
         object.__setattr__(self, "xi_c", float_in_range("xi_c", self.xi_c, 0.0, 10.0))
-        object.__setattr__(
-            self, "xi_s", float_in_range("xi_s", self.xi_s, 0.0, 1.0, high_inclusive=False)
-        )
+        object.__setattr__(self, "xi_s", float_in_range("xi_s", self.xi_s, 0.0, 1.0, high_inclusive=False))
         object.__setattr__(self, "gamma1", positive_float("gamma1", self.gamma1))
         object.__setattr__(self, "gamma2", positive_float("gamma2", self.gamma2))
         object.__setattr__(self, "gamma_m", positive_float("gamma_m", self.gamma_m))
@@ -160,7 +158,9 @@ def h_cs(params: TransferParameters, lam: ArrayLike, *, alpha: ArrayLike) -> Com
     return np.asarray((al * lam_a**2 * hs - 1.0) / _cladding_denominator(params, lam_a), dtype=np.complex128)
 
 
-def modal_factors(*, phi: ArrayLike, floor_masses: ArrayLike) -> tuple[FloatArray, float, float, float, float]:
+def modal_factors(
+    *, phi: ArrayLike, floor_masses: ArrayLike
+) -> tuple[FloatArray, float, float, float, float]:
     """alpha_i, Gamma1, Gamma2, Gamma_m and m_se from the first mode shape (eqs. 8–10, 21–25).
 
     Parameters
