@@ -1,0 +1,259 @@
+"""Ground-motion records: the :class:`GroundMotion` value, the PEER AT2 reader, spectra and scaling.
+
+Records are read from files the user names; none are shipped with vfcc. Accelerations are converted
+from g (the AT2 unit) to m/s² on entry.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from vfcc._validation import FloatArray, as_float_array, positive_array, positive_float
+from vfcc.errors import InvalidInputError, RecordFormatError
+from vfcc.hazards.seismic import DesignSpectrum, G
+from vfcc.hazards.spectra import SpectralResponse, response_spectrum, spectral_response
+
+__all__ = [
+    "GroundMotion",
+    "MotionSource",
+    "SpectralResponse",
+    "read_at2",
+    "response_spectrum",
+    "scale_factor_to_spectrum",
+    "spectral_response",
+]
+
+MotionSource = Literal["record", "substitute", "synthetic"]
+_SOURCES = ("record", "substitute", "synthetic")
+
+
+@dataclass(frozen=True, eq=False)
+class GroundMotion:
+    """One horizontal ground-acceleration history.
+
+    Parameters
+    ----------
+    acceleration:
+        Ground acceleration a_g [m/s²] at t = 0, dt, 2 dt, … (stored read-only).
+    dt:
+        Time step [s].
+    name:
+        Label, e.g. ``"EQ5 Chi-Chi CHY093-N"``.
+    source:
+        ``"record"`` (the paper's own record), ``"substitute"`` (a real record from another station
+        standing in for it) or ``"synthetic"`` (generated, spectrum-compatible).
+    scale_factor:
+        Factor already applied to ``acceleration`` relative to the file or generator [-].
+    path:
+        File it was read from, or None.
+    """
+
+    acceleration: FloatArray
+    dt: float
+    name: str = ""
+    source: MotionSource = "record"
+    scale_factor: float = 1.0
+    path: str | None = None
+    description: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        acc = as_float_array("acceleration", self.acceleration, ndim=1)
+        if acc.size < 2:
+            raise InvalidInputError("acceleration", f"{acc.size} samples", "at least 2 samples")
+        acc = acc.copy()
+        acc.setflags(write=False)
+        object.__setattr__(self, "acceleration", acc)
+        object.__setattr__(self, "dt", positive_float("dt", self.dt, unit="s"))
+        object.__setattr__(self, "scale_factor", positive_float("scale_factor", self.scale_factor))
+        if self.source not in _SOURCES:
+            raise InvalidInputError("source", self.source, " | ".join(_SOURCES))
+
+    @property
+    def npts(self) -> int:
+        """Number of samples."""
+        return int(self.acceleration.size)
+
+    @property
+    def time(self) -> FloatArray:
+        """Sample times [s]."""
+        return self.dt * np.arange(self.acceleration.size, dtype=np.float64)
+
+    @property
+    def duration(self) -> float:
+        """Record length (npts − 1) dt [s]."""
+        return self.dt * (self.acceleration.size - 1)
+
+    @property
+    def pga(self) -> float:
+        """Peak ground acceleration [m/s²]."""
+        return float(np.max(np.abs(self.acceleration)))
+
+    @property
+    def pga_g(self) -> float:
+        """Peak ground acceleration [g]."""
+        return self.pga / G
+
+    def scaled(self, factor: float) -> GroundMotion:
+        """A copy with the acceleration multiplied by ``factor`` [-] (> 0); ``scale_factor`` accumulates."""
+        f = positive_float("factor", factor)
+        return GroundMotion(
+            acceleration=self.acceleration * f,
+            dt=self.dt,
+            name=self.name,
+            source=self.source,
+            scale_factor=self.scale_factor * f,
+            path=self.path,
+            description=self.description,
+        )
+
+    def spectrum(self, periods: ArrayLike, damping: float = 0.05) -> FloatArray:
+        """Pseudo-spectral acceleration [m/s²] at ``periods`` [s] (see :func:`response_spectrum`)."""
+        return response_spectrum(self.acceleration, self.dt, periods, damping)
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[EeDd][-+]?\d+)?"
+_NGA_HEADER = re.compile(rf"NPTS\s*=\s*(\d+)\s*,?\s*DT\s*=\s*({_NUMBER})", re.IGNORECASE)
+_LEGACY_HEADER = re.compile(rf"^\s*(\d+)\s+({_NUMBER})\s+NPTS\s*,?\s*DT", re.IGNORECASE)
+_TOKEN = re.compile(_NUMBER)
+_UNITS = {
+    "G": G,
+    "CM/S/S": 0.01,
+    "CM/S2": 0.01,
+    "CM/SEC/SEC": 0.01,
+    "CM/S^2": 0.01,
+    "M/S/S": 1.0,
+    "M/S2": 1.0,
+    "M/SEC/SEC": 1.0,
+    "M/S^2": 1.0,
+}
+
+
+def _parse_float(text: str) -> float:
+    return float(text.replace("D", "E").replace("d", "e"))
+
+
+def _split_numbers(token: str) -> list[float] | None:
+    """Split a token (possibly two fixed-width numbers glued together) into floats; None if garbled."""
+    pieces = _TOKEN.findall(token)
+    if not pieces or "".join(pieces) != token:
+        return None
+    return [_parse_float(p) for p in pieces]
+
+
+def read_at2(path: str | Path, *, name: str | None = None, source: MotionSource = "record") -> GroundMotion:
+    """Read a PEER ``.AT2`` acceleration file (values in g) into a :class:`GroundMotion` [m/s²].
+
+    Both header styles are understood: NGA-West2 (4th line ``NPTS=  5435, DT=   .0100 SEC``) and the
+    legacy PEER strong-motion database form (``4096    0.0100    NPTS, DT``). The units are read from
+    the third line (``... IN UNITS OF G``; cm/s² and m/s² are also accepted; g when not stated). Every
+    value is read and their count is checked against NPTS.
+
+    Raises
+    ------
+    RecordFormatError
+        For a missing file, a header without NPTS/DT, a non-numeric value (the line is named), a
+        truncated file (fewer values than NPTS) or extra values.
+    """
+    p = Path(path)
+    label = str(p)
+    try:
+        text = p.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise RecordFormatError(label, f"cannot read the file ({exc.strerror or exc})") from exc
+    lines = text.splitlines()
+    if len(lines) < 4:
+        raise RecordFormatError(label, f"an AT2 file has 4 header lines; found {len(lines)} lines",
+                                line=len(lines) or None)
+    header4 = lines[3]
+    match = _NGA_HEADER.search(header4) or _LEGACY_HEADER.search(header4)
+    if match is None:
+        raise RecordFormatError(
+            label,
+            f"no 'NPTS= n, DT= dt' (or legacy 'n dt NPTS, DT') on the 4th header line: {header4.strip()!r}",
+            line=4,
+        )
+    npts = int(match.group(1))
+    dt = _parse_float(match.group(2))
+    if npts < 2:
+        raise RecordFormatError(label, f"NPTS = {npts}; at least 2 samples are needed", line=4)
+    if not (math.isfinite(dt) and dt > 0):
+        raise RecordFormatError(label, f"DT = {match.group(2)} s; it must be > 0", line=4)
+    units_match = re.search(r"UNITS\s+OF\s+(\S+)", lines[2], re.IGNORECASE)
+    factor = G
+    if units_match is not None:
+        unit = units_match.group(1).upper().rstrip(".,;")
+        if unit not in _UNITS:
+            known = ", ".join(_UNITS)
+            raise RecordFormatError(label, f"unknown acceleration units {unit!r} (known: {known})", line=3)
+        factor = _UNITS[unit]
+    values: list[float] = []
+    last_line = 4
+    for number, line in enumerate(lines[4:], start=5):
+        stripped = line.strip()
+        if not stripped:
+            continue
+        for token in stripped.split():
+            try:
+                values.append(_parse_float(token))
+            except ValueError:
+                parts = _split_numbers(token)
+                if parts is None:
+                    raise RecordFormatError(label, f"not a number: {token!r}", line=number) from None
+                values.extend(parts)
+        if len(values) > npts:
+            raise RecordFormatError(label, f"more values than NPTS = {npts} in the header", line=number)
+        last_line = number
+    if len(values) < npts:
+        raise RecordFormatError(
+            label, f"truncated: {len(values)} values read, the header says NPTS = {npts}", line=last_line
+        )
+    acc = np.asarray(values, dtype=np.float64)
+    if not np.all(np.isfinite(acc)):
+        bad = int(np.flatnonzero(~np.isfinite(acc))[0])
+        raise RecordFormatError(label, f"value {bad + 1} is not finite ({acc[bad]})")
+    title = name if name is not None else p.stem
+    return GroundMotion(
+        acceleration=acc * factor,
+        dt=dt,
+        name=title,
+        source=source,
+        path=label,
+        description=" / ".join(s.strip() for s in lines[:2]),
+    )
+
+
+def scale_factor_to_spectrum(
+    motion: GroundMotion,
+    spectrum: DesignSpectrum,
+    period: float | ArrayLike,
+    damping: float = 0.05,
+) -> float | FloatArray:
+    """Scale factor SF = Sa_design(T1) / PSA_record(T1) [-] (PAPER §5.1.4.3: scaling at T1, 5 %).
+
+    Parameters
+    ----------
+    motion:
+        The (unscaled) motion.
+    spectrum:
+        Target design spectrum.
+    period:
+        Period(s) T1 [s]; a scalar gives a float, an array gives an array.
+    damping:
+        Damping ratio of both spectra [-].
+    """
+    if not isinstance(motion, GroundMotion):
+        raise InvalidInputError("motion", type(motion).__name__, "a GroundMotion")
+    scalar = np.ndim(period) == 0
+    t = positive_array("period", np.atleast_1d(np.asarray(period, dtype=float)).ravel(), unit="s")
+    psa = response_spectrum(motion.acceleration, motion.dt, t, damping)
+    if np.any(psa <= 0):
+        raise InvalidInputError("motion", motion.name, "a record with non-zero response at the period")
+    sf = spectrum.sa_si(t) / psa
+    return float(sf[0]) if scalar else sf

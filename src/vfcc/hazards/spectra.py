@@ -1,0 +1,153 @@
+"""Elastic response spectra of acceleration records (exact piecewise-linear recursion).
+
+The ground acceleration is taken as linear between samples and each damped oscillator is advanced
+exactly over every (sub-)step (Nigam & Jennings 1969; coefficients from the matrix exponential of the
+augmented first-order-hold system, so they are exact for any damping < 1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.linalg import expm
+
+from vfcc._validation import FloatArray, as_float_array, float_in_range, positive_array, positive_float
+from vfcc.errors import InvalidInputError
+
+__all__ = ["SpectralResponse", "response_spectrum", "spectral_response"]
+
+SAMPLES_PER_PERIOD = 20
+"""Minimum number of (sub-)steps per oscillator period; coarser records are sub-stepped."""
+
+
+@dataclass(frozen=True)
+class SpectralResponse:
+    """Peak responses of 5 %-damped (or other) oscillators.
+
+    Attributes
+    ----------
+    periods:
+        Oscillator periods [s].
+    damping:
+        Damping ratio [-].
+    sd:
+        Peak relative displacement Sd [m].
+    sv:
+        Peak relative velocity [m/s].
+    sa:
+        Peak absolute acceleration [m/s²].
+    psa:
+        Pseudo-spectral acceleration w² Sd [m/s²].
+    psv:
+        Pseudo-spectral velocity w Sd [m/s].
+    """
+
+    periods: FloatArray
+    damping: float
+    sd: FloatArray
+    sv: FloatArray
+    sa: FloatArray
+    psa: FloatArray
+    psv: FloatArray
+
+
+def _foh_coefficients(omega: float, damping: float, h: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Exact coefficients x⁺ = Φ x + B0 a_k + B1 a_{k+1} for ü + 2ξωu̇ + ω²u = −a_g, a_g linear in a step."""
+    m = np.zeros((4, 4))
+    m[0, 1] = 1.0
+    m[1, 0] = -omega * omega
+    m[1, 1] = -2.0 * damping * omega
+    m[1, 2] = -1.0  # input a_g
+    m[2, 3] = 1.0  # a_g grows with slope r
+    e = expm(m * h)
+    phi = e[:2, :2]
+    g1 = e[:2, 2]
+    g2 = e[:2, 3]  # response to the slope r = (a_{k+1} − a_k)/h
+    return phi, g1 - g2 / h, g2 / h
+
+
+def spectral_response(
+    acceleration: ArrayLike,
+    dt: float,
+    periods: ArrayLike,
+    damping: float = 0.05,
+    *,
+    tail: float | None = None,
+    compiled: bool = True,
+) -> SpectralResponse:
+    """Peak oscillator responses (Sd, Sv, Sa, PSA, PSV) to a ground acceleration record.
+
+    Parameters
+    ----------
+    acceleration:
+        Ground acceleration a_g [m/s²] (1-D, uniform step).
+    dt:
+        Time step [s] (> 0).
+    periods:
+        Oscillator periods [s] (> 0).
+    damping:
+        Damping ratio [-] (0 ≤ ξ < 1).
+    tail:
+        Zero-acceleration free-vibration time appended after the record [s]; default (None) is the
+        longest period, so that a peak in the free vibration after the record ends is captured.
+    compiled:
+        Use the numba kernel (True) or its plain-numpy twin (False, slow; for tests).
+
+    Notes
+    -----
+    Oscillators whose period is shorter than 20 dt are integrated with dt/k sub-steps (input still
+    linear between samples), so that the sampled peak is within about 1 % of the continuous one.
+    """
+    from vfcc.hazards import _kernels
+
+    acc = as_float_array("acceleration", acceleration, ndim=1)
+    if acc.size < 2:
+        raise InvalidInputError("acceleration", f"{acc.size} samples", "at least 2 samples")
+    step = positive_float("dt", dt, unit="s")
+    t = positive_array("periods", np.atleast_1d(np.asarray(periods, dtype=float)).ravel(), unit="s")
+    xi = float_in_range("damping", damping, 0.0, 1.0, high_inclusive=False)
+    pad = float(t.max()) if tail is None else positive_float("tail", tail, unit="s", allow_zero=True)
+    if pad > 0:
+        acc = np.concatenate([acc, np.zeros(math.ceil(pad / step))])
+    omega = 2.0 * np.pi / t
+    substeps = np.maximum(1, np.ceil(SAMPLES_PER_PERIOD * step / t)).astype(np.int64)
+    phi = np.empty((t.size, 2, 2))
+    b0 = np.empty((t.size, 2))
+    b1 = np.empty((t.size, 2))
+    for j in range(t.size):
+        phi[j], b0[j], b1[j] = _foh_coefficients(float(omega[j]), xi, step / float(substeps[j]))
+    kernel = _kernels.sdof_peaks_nb if compiled else _kernels.sdof_peaks_py
+    peaks = kernel(np.ascontiguousarray(acc), phi, b0, b1, substeps, omega, xi)
+    sd = peaks[:, 0]
+    return SpectralResponse(
+        periods=t, damping=xi, sd=sd, sv=peaks[:, 1], sa=peaks[:, 2], psa=omega**2 * sd, psv=omega * sd
+    )
+
+
+def response_spectrum(
+    acceleration: ArrayLike,
+    dt: float,
+    periods: ArrayLike,
+    damping: float = 0.05,
+    *,
+    tail: float | None = None,
+) -> FloatArray:
+    """Pseudo-spectral acceleration PSA(T) = ω² Sd [m/s²] of a record (see :func:`spectral_response`).
+
+    Parameters
+    ----------
+    acceleration:
+        Ground acceleration [m/s²].
+    dt:
+        Time step [s].
+    periods:
+        Oscillator periods [s].
+    damping:
+        Damping ratio [-], 0.05 by default.
+    tail:
+        Free-vibration time appended [s]; default the longest period.
+    """
+    return spectral_response(acceleration, dt, periods, damping, tail=tail).psa
