@@ -1,0 +1,136 @@
+"""Response metrics of simulations (paper §5.3, eqs. 39–40) and the energy balance.
+
+All functions take the ``xarray.Dataset`` returned by :func:`vfcc.simulate.run.simulate` (dims
+``record``, ``time``, ``floor``, ``story``, ``node``) and return one value per record as an
+``xarray.DataArray`` (dim ``record``), or a float where noted.
+
+- peak interstory drift ratio max_{i,t} |Δ_i(t)| [-], Δ_i = (x_s,i − x_s,i−1)/h_i;
+- peak absolute floor acceleration max_{i,t} |ẍ_s,i + a_g| [m/s²] (REFERENCE I-11: eq. 40 omits a_g);
+- peak cladding relative displacement max_{j,t} |x_c,j(t)| [m] (the tables' l_c,max);
+- J1, J2 (eqs. 39–40): reductions of the peak drift and peak acceleration against the UN case [-];
+- the energy balance E_in = E_k + E_s + E_visc + E_dev (relative coordinates).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from vfcc.errors import InvalidInputError
+
+_ENERGY_VARIABLES = ("input_energy", "kinetic_energy", "strain_energy", "viscous_energy", "dissipated_energy")
+
+
+def _require(ds: xr.Dataset, name: str) -> xr.DataArray:
+    if name not in ds:
+        raise InvalidInputError(
+            "dataset", f"variables {sorted(map(str, ds.data_vars))}", f"a dataset with {name!r}"
+        )
+    return ds[name]
+
+
+def _peak(da: xr.DataArray, over: tuple[str, ...]) -> xr.DataArray:
+    dims = tuple(d for d in over if d in da.dims)
+    return abs(da).max(dim=dims)
+
+
+def peak_drift_ratio(ds: xr.Dataset) -> xr.DataArray:
+    """max over stories and time of |interstory drift ratio| [-] per record."""
+    return _peak(_require(ds, "drift_ratio"), ("time", "story")).rename("drift_max")
+
+
+def peak_floor_acceleration(ds: xr.Dataset) -> xr.DataArray:
+    """max over floors and time of |absolute floor acceleration| [m/s²] per record."""
+    return _peak(_require(ds, "floor_acceleration"), ("time", "floor")).rename("accel_max")
+
+
+def peak_cladding_displacement(ds: xr.Dataset) -> xr.DataArray:
+    """max over nodes and time of |cladding displacement relative to its floor| [m] per record."""
+    return _peak(_require(ds, "cladding_displacement"), ("time", "node")).rename("cladding_max")
+
+
+def peak_profiles(ds: xr.Dataset) -> xr.Dataset:
+    """Peak response profiles (paper Figures 8–9): drift per story [-], acceleration per floor [m/s²]."""
+    return xr.Dataset(
+        {
+            "drift_max": _peak(_require(ds, "drift_ratio"), ("time",)),
+            "accel_max": _peak(_require(ds, "floor_acceleration"), ("time",)),
+        }
+    )
+
+
+def peak_responses(ds: xr.Dataset) -> dict[str, xr.DataArray]:
+    """Peak responses of Tables 3–4: ``drift_max`` [-], ``accel_max`` [m/s²], ``cladding_max`` [m]."""
+    return {
+        "drift_max": peak_drift_ratio(ds),
+        "accel_max": peak_floor_acceleration(ds),
+        "cladding_max": peak_cladding_displacement(ds),
+    }
+
+
+def _reduction(controlled: xr.DataArray | float, uncontrolled: xr.DataArray | float) -> xr.DataArray | float:
+    un = uncontrolled
+    if np.any(np.asarray(un) <= 0):
+        raise InvalidInputError("uncontrolled peak", un, "> 0 (J1/J2 divide by the UN peak)")
+    return (un - controlled) / un
+
+
+def j1(controlled: xr.Dataset, uncontrolled: xr.Dataset) -> xr.DataArray | float:
+    """J1 (eq. 39): relative reduction of the peak interstory drift against the UN case [-]."""
+    return _reduction(peak_drift_ratio(controlled), peak_drift_ratio(uncontrolled))
+
+
+def j2(controlled: xr.Dataset, uncontrolled: xr.Dataset) -> xr.DataArray | float:
+    """J2 (eq. 40): relative reduction of the peak absolute floor acceleration against the UN case [-]."""
+    return _reduction(peak_floor_acceleration(controlled), peak_floor_acceleration(uncontrolled))
+
+
+@dataclass(frozen=True, eq=False)
+class EnergyBalance:
+    """Energy terms at the end of the record and the worst closure error (one entry per record).
+
+    Attributes
+    ----------
+    input:
+        Work of the external loads E_in [J] (relative coordinates:
+        −∫ẋᵀ M E_g a_g dt + ∫ẋᵀ(E_w p_w + E_b p_b) dt).
+    kinetic, strain:
+        ½ ẋᵀ M ẋ and ½ xᵀ K x [J].
+    viscous:
+        ∫ ẋᵀ C ẋ dt [J].
+    devices:
+        Work absorbed by all devices ∫ Fᵀ ẋ_c dt (friction + bumper) [J].
+    relative_error:
+        max_t |E_in − E_k − E_s − E_visc − E_dev| / max_t |E_in| [-].
+    """
+
+    input: np.ndarray
+    kinetic: np.ndarray
+    strain: np.ndarray
+    viscous: np.ndarray
+    devices: np.ndarray
+    relative_error: np.ndarray
+
+
+def energy_balance(ds: xr.Dataset) -> EnergyBalance:
+    """Energy balance of a simulation with devices (needs the energy variables of the nonlinear driver)."""
+    for name in _ENERGY_VARIABLES:
+        _require(ds, name)
+    e_in = ds["input_energy"]
+    e_dev = ds["dissipated_energy"].sum(dim="node")
+    residual = e_in - ds["kinetic_energy"] - ds["strain_energy"] - ds["viscous_energy"] - e_dev
+    scale = abs(e_in).max(dim="time")
+    if np.any(scale.values <= 0):
+        raise InvalidInputError("input_energy", float(scale.min()), "> 0 J (no load, no balance to check)")
+    rel = abs(residual).max(dim="time") / scale
+    last = {"time": -1}
+    return EnergyBalance(
+        input=e_in.isel(last).values,
+        kinetic=ds["kinetic_energy"].isel(last).values,
+        strain=ds["strain_energy"].isel(last).values,
+        viscous=ds["viscous_energy"].isel(last).values,
+        devices=e_dev.isel(last).values,
+        relative_error=rel.values,
+    )
