@@ -18,11 +18,15 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+
+@app.callback()
+def _root() -> None:
+    """Multi-hazard motion-based design of buildings with variable friction cladding connections."""
+
+
 # Command modules, each with a ``register(app: typer.Typer) -> None`` function.
 # --- command modules (one line each) ---
-_COMMAND_MODULES: tuple[str, ...] = (
-    "vfcc.cli.model",
-)
+_COMMAND_MODULES: tuple[str, ...] = ("vfcc.cli.model",)
 # --- end of command modules ---
 
 for _name in _COMMAND_MODULES:

@@ -97,7 +97,8 @@ class ShearBuilding:
             raise InvalidInputError("damping", self.damping, "'stiffness' or 'rayleigh'")
         modes = tuple(int(m) for m in self.rayleigh_modes)
         n = masses.size
-        if len(modes) != 2 or modes[0] == modes[1] or min(modes) < 1 or max(modes) > n:
+        bad_modes = len(modes) != 2 or modes[0] == modes[1] or min(modes) < 1 or max(modes) > n
+        if self.damping == "rayleigh" and bad_modes:
             raise InvalidInputError(
                 "rayleigh_modes", self.rayleigh_modes, f"two different mode numbers in 1..{n}"
             )

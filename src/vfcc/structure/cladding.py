@@ -185,9 +185,7 @@ class Connection:
         return cls(stiffness=np.full(int(n_nodes), k), damping=np.full(int(n_nodes), c), label=label)
 
     @classmethod
-    def from_modal(
-        cls, n_nodes: int, *, k_ce: float, c_ce: float = 0.0, label: str = ""
-    ) -> Connection:
+    def from_modal(cls, n_nodes: int, *, k_ce: float, c_ce: float = 0.0, label: str = "") -> Connection:
         """Per-node k_c = k_ce/2 and c_c0 = c_ce/2 from the cladding modal values (paper §3.1.2)."""
         return cls.uniform(n_nodes, stiffness=k_ce / 2.0, damping=c_ce / 2.0, label=label)
 

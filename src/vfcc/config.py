@@ -1,0 +1,193 @@
+"""TOML descriptions of buildings (and their cladding and connections), validated strictly.
+
+A misspelled key is an error, never silently ignored. Example (all SI units)::
+
+    name = "office-5"
+
+    [building]
+    floor_masses = [6.0e5, 6.0e5, 6.0e5, 6.0e5, 5.5e5]     # kg, floor 1 -> roof
+    story_heights = [4.5, 3.8, 3.8, 3.8, 3.8]              # m
+    story_stiffnesses = [4e8, 3.6e8, 3.2e8, 2.6e8, 2.0e8]  # N/m
+    damping_ratio = 0.02                                   # mode 1
+    damping = "stiffness"                                  # or "rayleigh" with rayleigh_modes = [1, 2]
+
+    [cladding]
+    facade_length = 40.0        # m; panels of area L*h_i
+    areal_mass = 344.4          # kg/m2 (default: the paper's panels)
+    # panel_masses = [...]      # kg, instead of areal_mass
+
+    [connection]
+    tuning_ratio = 1.3          # f of eq. 28: k_ce = mu f^2 k_se (k_c = k_ce/2 per node)
+    # stiffness = 4.0e5         # N/m per node, instead of tuning_ratio
+    damping = 0.0               # N s/m per node
+    panel_mass = "lumped"       # or "rigid_bar"
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from vfcc.errors import ConfigError, InvalidInputError, UnknownPresetError, VfccError
+from vfcc.structure import (
+    PAPER_AREAL_MASS,
+    PRESET_NAMES,
+    Cladding,
+    Connection,
+    ShearBuilding,
+    StructureModel,
+    preset_model,
+)
+
+#: Tuning ratio used when a TOML building gives no connection (ASSUMED; run the design to size it).
+DEFAULT_TUNING_RATIO = 1.0
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class BuildingSection(_Strict):
+    """``[building]``: the shear building."""
+
+    floor_masses: list[float]
+    story_heights: list[float]
+    story_stiffnesses: list[float]
+    damping_ratio: float = 0.02
+    damping: Literal["stiffness", "rayleigh"] = "stiffness"
+    rayleigh_modes: tuple[int, int] = (1, 2)
+
+
+class CladdingSection(_Strict):
+    """``[cladding]``: panels from the facade length, or explicit panel masses."""
+
+    facade_length: float
+    areal_mass: float | None = None
+    panel_masses: list[float] | None = None
+
+    @model_validator(mode="after")
+    def _one_mass_source(self) -> CladdingSection:
+        if self.areal_mass is not None and self.panel_masses is not None:
+            raise ValueError("give either areal_mass or panel_masses, not both")
+        return self
+
+
+class ConnectionSection(_Strict):
+    """``[connection]``: per-node stiffness, or the tuning ratio f of eq. 28."""
+
+    tuning_ratio: float | None = Field(default=None, gt=0)
+    stiffness: float | list[float] | None = None
+    damping: float | list[float] = 0.0
+    panel_mass: Literal["lumped", "rigid_bar"] = "lumped"
+
+    @model_validator(mode="after")
+    def _one_stiffness_source(self) -> ConnectionSection:
+        if self.tuning_ratio is not None and self.stiffness is not None:
+            raise ValueError("give either tuning_ratio or stiffness, not both")
+        return self
+
+
+class BuildingFile(_Strict):
+    """A whole building description file."""
+
+    name: str = "custom"
+    building: BuildingSection
+    cladding: CladdingSection
+    connection: ConnectionSection = ConnectionSection()
+
+
+def _format_validation_error(exc: ValidationError) -> str:
+    parts = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"]) or "(file)"
+        if err["type"] == "extra_forbidden":
+            parts.append(f"unknown key '{loc}'")
+        elif err["type"] == "missing":
+            parts.append(f"missing key '{loc}'")
+        else:
+            parts.append(f"'{loc}': {err['msg']}")
+    return "; ".join(parts)
+
+
+def parse_building_file(path: str | Path) -> BuildingFile:
+    """Read and validate a building TOML file (unknown keys are errors)."""
+    p = Path(path)
+    try:
+        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(str(p), "file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(str(p), f"not valid TOML: {exc}") from None
+    try:
+        return BuildingFile.model_validate(raw)
+    except ValidationError as exc:
+        raise ConfigError(str(p), _format_validation_error(exc)) from None
+
+
+def model_from_config(cfg: BuildingFile, *, source: str = "config") -> StructureModel:
+    """Build the structure–cladding model a :class:`BuildingFile` describes."""
+    try:
+        b = cfg.building
+        building = ShearBuilding(
+            floor_masses=b.floor_masses,  # type: ignore[arg-type]
+            story_heights=b.story_heights,  # type: ignore[arg-type]
+            story_stiffnesses=b.story_stiffnesses,  # type: ignore[arg-type]
+            damping_ratio=b.damping_ratio,
+            damping=b.damping,
+            rayleigh_modes=b.rayleigh_modes,
+            name=cfg.name,
+        )
+        c = cfg.cladding
+        if c.panel_masses is not None:
+            cladding = Cladding(
+                panel_masses=c.panel_masses,  # type: ignore[arg-type]
+                panel_areas=c.facade_length * building.story_heights,
+            )
+        else:
+            cladding = Cladding.from_facade(
+                building, facade_length=c.facade_length, areal_mass=c.areal_mass or PAPER_AREAL_MASS
+            )
+        conn_cfg = cfg.connection
+        n_nodes = 2 * building.n_stories
+        import numpy as np
+
+        damping = np.broadcast_to(np.asarray(conn_cfg.damping, dtype=float), (n_nodes,)).copy()
+        if conn_cfg.stiffness is not None:
+            stiffness = np.broadcast_to(np.asarray(conn_cfg.stiffness, dtype=float), (n_nodes,)).copy()
+            label = "from file"
+        else:
+            f = conn_cfg.tuning_ratio if conn_cfg.tuning_ratio is not None else DEFAULT_TUNING_RATIO
+            modes = building.modal()
+            mu = cladding.m_ce / modes.modal_masses[0]
+            k_ce = mu * f**2 * modes.modal_stiffnesses[0]  # eq. 28
+            stiffness = np.full(n_nodes, k_ce / 2.0)
+            label = f"tuning ratio f = {f:g} (eq. 28)"
+            if conn_cfg.tuning_ratio is None:
+                label += " (ASSUMED default; run the design procedure to size it)"
+        connection = Connection(stiffness=stiffness, damping=damping, label=label)
+        return StructureModel(
+            building=building, cladding=cladding, connection=connection, panel_mass=conn_cfg.panel_mass
+        )
+    except ValueError as exc:
+        if isinstance(exc, VfccError):
+            if isinstance(exc, InvalidInputError):
+                raise ConfigError(source, str(exc)) from exc
+            raise
+        raise ConfigError(source, str(exc)) from exc
+
+
+def load_model(name_or_path: str | Path) -> StructureModel:
+    """A preset name (``sac9``, ``sac20``) or the path of a building TOML file → model.
+
+    Presets get the paper's Table 2 VFCC connection (k_c = k_ce/2 per node, c_c0 = 0).
+    """
+    text = str(name_or_path)
+    if text.lower() in PRESET_NAMES:
+        return preset_model(text.lower())
+    path = Path(text)
+    if path.suffix.lower() == ".toml" or path.exists():
+        return model_from_config(parse_building_file(path), source=str(path))
+    raise UnknownPresetError("building preset", text, (*PRESET_NAMES, "<file>.toml"))

@@ -1,0 +1,132 @@
+"""Exogenous excitations of the structure–cladding model, sampled on a uniform time grid.
+
+Every hazard (a ground-motion record, a wind field, a blast pulse) becomes an :class:`Excitation`.
+Between samples the loads are interpolated linearly (first-order hold) by the integrator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vfcc._validation import FloatArray, as_float_array, positive_float
+from vfcc.errors import InvalidInputError, ShapeMismatchError
+
+
+@dataclass(frozen=True, eq=False)
+class Excitation:
+    """Loads sampled every ``dt`` seconds, starting at t = 0.
+
+    Parameters
+    ----------
+    dt:
+        Sampling interval [s] (also the integration step).
+    ground_acceleration:
+        a_g(t) [m/s2], shape (nt,), or None.
+    floor_loads:
+        Wind load on the panel of each story p_w,i(t) [N], shape (nt, n), or None. Half of each panel's
+        load goes to each of its two nodes (E_w).
+    node_loads:
+        Load on each cladding node p_b,j(t) [N], shape (nt, 2n), or None (blast).
+    name:
+        Label of the excitation (record name, "wind seed=1", "blast:paper").
+    source:
+        Provenance: "record", "substitute", "synthetic", "wind", "blast" or "" (free text).
+    """
+
+    dt: float
+    ground_acceleration: FloatArray | None = None
+    floor_loads: FloatArray | None = None
+    node_loads: FloatArray | None = None
+    name: str = ""
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "dt", positive_float("dt", self.dt, unit="s"))
+        lengths: dict[str, int] = {}
+        if self.ground_acceleration is not None:
+            ag = as_float_array("ground_acceleration", self.ground_acceleration, ndim=1)
+            object.__setattr__(self, "ground_acceleration", ag)
+            lengths["ground_acceleration"] = ag.shape[0]
+        for field_name in ("floor_loads", "node_loads"):
+            value = getattr(self, field_name)
+            if value is not None:
+                arr = as_float_array(field_name, value)
+                if arr.ndim == 1:
+                    raise ShapeMismatchError(field_name, f"shape {arr.shape}", "a (time, location) array")
+                if arr.ndim != 2:
+                    raise ShapeMismatchError(field_name, f"shape {arr.shape}", "a (time, location) array")
+                object.__setattr__(self, field_name, arr)
+                lengths[field_name] = arr.shape[0]
+        if not lengths:
+            raise InvalidInputError(
+                "excitation", "no loads", "at least one of ground_acceleration, floor_loads, node_loads"
+            )
+        if len(set(lengths.values())) > 1:
+            detail = ", ".join(f"{k}: {v} samples" for k, v in lengths.items())
+            raise ShapeMismatchError("excitation", detail, "all loads sampled on the same time grid")
+        if min(lengths.values()) < 2:
+            raise InvalidInputError("excitation", f"{min(lengths.values())} samples", ">= 2 samples")
+
+    @property
+    def n_samples(self) -> int:
+        """Number of time samples nt."""
+        for value in (self.ground_acceleration, self.floor_loads, self.node_loads):
+            if value is not None:
+                return int(value.shape[0])
+        raise AssertionError("unreachable: validated in __post_init__")
+
+    @property
+    def duration(self) -> float:
+        """Time of the last sample [s]."""
+        return (self.n_samples - 1) * self.dt
+
+    @property
+    def time(self) -> FloatArray:
+        """Sample times [s]."""
+        return np.arange(self.n_samples, dtype=np.float64) * self.dt
+
+    def resampled(self, dt: float) -> Excitation:
+        """The same loads linearly interpolated on a grid of step ``dt`` [s] over the same duration."""
+        dt = positive_float("dt", dt, unit="s")
+        nt = int(np.floor(self.duration / dt + 1e-9)) + 1
+        t_new = np.arange(nt) * dt
+        t_old = self.time
+
+        def interp(values: FloatArray | None) -> FloatArray | None:
+            if values is None:
+                return None
+            if values.ndim == 1:
+                return np.interp(t_new, t_old, values)
+            return np.stack([np.interp(t_new, t_old, values[:, j]) for j in range(values.shape[1])], axis=1)
+
+        return Excitation(
+            dt=dt,
+            ground_acceleration=interp(self.ground_acceleration),
+            floor_loads=interp(self.floor_loads),
+            node_loads=interp(self.node_loads),
+            name=self.name,
+            source=self.source,
+        )
+
+    def padded(self, n_samples: int) -> Excitation:
+        """The excitation followed by zeros up to ``n_samples`` samples (free vibration afterwards)."""
+        extra = int(n_samples) - self.n_samples
+        if extra < 0:
+            raise InvalidInputError("n_samples", n_samples, f">= {self.n_samples} (the current length)")
+
+        def pad(values: FloatArray | None) -> FloatArray | None:
+            if values is None or extra == 0:
+                return values
+            widths = ((0, extra),) if values.ndim == 1 else ((0, extra), (0, 0))
+            return np.pad(values, widths)
+
+        return Excitation(
+            dt=self.dt,
+            ground_acceleration=pad(self.ground_acceleration),
+            floor_loads=pad(self.floor_loads),
+            node_loads=pad(self.node_loads),
+            name=self.name,
+            source=self.source,
+        )

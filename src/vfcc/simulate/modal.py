@@ -1,0 +1,146 @@
+"""Real modal (block-diagonal) form of the discrete linear model, for fast linear simulation.
+
+With A = T Λ_r T⁻¹ (Λ_r real block-diagonal: a 2×2 block per complex-conjugate eigenvalue pair, a 1×1
+block per real eigenvalue; ``scipy.linalg.cdf2rdf``), the exact step Φ = e^{A dt} becomes block diagonal
+in z = T⁻¹ X, so each step costs O(N) instead of O(N²); the states are recovered with one matrix
+product X = T z over the whole history. This is only used for purely linear runs, and only when T is
+well conditioned (otherwise the dense kernel is used).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numba import njit
+
+from vfcc._validation import FloatArray
+
+from .discretize import DiscreteModel
+
+#: Largest accepted condition number of the modal transformation.
+MAX_CONDITION = 1e8
+
+
+@dataclass(frozen=True, eq=False)
+class ModalForm:
+    """Block-diagonal discrete dynamics z_{k+1} = D z_k + T⁻¹ r_k with X = T z."""
+
+    T: FloatArray
+    T_inv: FloatArray
+    pair_index: np.ndarray  # (P,) first index of each 2×2 block
+    pair_coef: FloatArray  # (P, 4): d11, d12, d21, d22
+    single_index: np.ndarray  # (S,)
+    single_coef: FloatArray  # (S,)
+    condition: float
+
+
+def modal_form(a: FloatArray, discrete: DiscreteModel) -> ModalForm | None:
+    """Block-diagonal form of ``discrete`` (from continuous ``a``), or None when ill-conditioned."""
+    try:
+        w, v = scipy.linalg.eig(a)
+        wr, vr = scipy.linalg.cdf2rdf(w, v)
+    except (ValueError, np.linalg.LinAlgError):
+        return None
+    vr = vr / np.linalg.norm(vr, axis=0)
+    try:
+        t_inv = np.linalg.inv(vr)
+    except np.linalg.LinAlgError:
+        return None
+    cond = float(np.linalg.norm(vr, 1) * np.linalg.norm(t_inv, 1))  # 1-norm condition number
+    if not np.isfinite(cond) or cond > MAX_CONDITION:
+        return None
+    d = t_inv @ discrete.Ad @ vr
+    n = a.shape[0]
+    is_pair_start = np.zeros(n, dtype=bool)
+    i = 0
+    pairs: list[int] = []
+    singles: list[int] = []
+    while i < n:
+        if i + 1 < n and wr[i, i + 1] != 0.0:
+            pairs.append(i)
+            is_pair_start[i] = True
+            i += 2
+        else:
+            singles.append(i)
+            i += 1
+    mask = np.zeros((n, n), dtype=bool)
+    for p in pairs:
+        mask[p : p + 2, p : p + 2] = True
+    for s in singles:
+        mask[s, s] = True
+    off = np.abs(np.where(mask, 0.0, d)).max(initial=0.0)
+    if off > 1e-9 * max(1.0, float(np.abs(d).max())):
+        return None
+    pair_index = np.array(pairs, dtype=np.int64)
+    pair_coef = np.array([[d[p, p], d[p, p + 1], d[p + 1, p], d[p + 1, p + 1]] for p in pairs]).reshape(-1, 4)
+    single_index = np.array(singles, dtype=np.int64)
+    single_coef = np.array([d[s, s] for s in singles], dtype=float)
+    return ModalForm(
+        T=np.ascontiguousarray(vr),
+        T_inv=np.ascontiguousarray(t_inv),
+        pair_index=pair_index,
+        pair_coef=np.ascontiguousarray(pair_coef),
+        single_index=single_index,
+        single_coef=single_coef,
+        condition=cond,
+    )
+
+
+@njit(cache=True)
+def advance_modal(
+    pair_index: np.ndarray,
+    pair_coef: FloatArray,
+    single_index: np.ndarray,
+    single_coef: FloatArray,
+    drive: FloatArray,
+    z0: FloatArray,
+    z: FloatArray,
+) -> None:  # pragma: no cover
+    """Fill z (nt, N) with z_0 = z0 and z_{k+1} = D z_k + q_k for the block-diagonal D."""
+    z[0, :] = z0
+    for k in range(drive.shape[0]):
+        zk = z[k]
+        zn = z[k + 1]
+        q = drive[k]
+        for p in range(pair_index.shape[0]):
+            i = pair_index[p]
+            a = zk[i]
+            b = zk[i + 1]
+            zn[i] = pair_coef[p, 0] * a + pair_coef[p, 1] * b + q[i]
+            zn[i + 1] = pair_coef[p, 2] * a + pair_coef[p, 3] * b + q[i + 1]
+        for s in range(single_index.shape[0]):
+            i = single_index[s]
+            zn[i] = single_coef[s] * zk[i] + q[i]
+
+
+def advance_modal_numpy(form: ModalForm, drive: FloatArray, z0: FloatArray, z: FloatArray) -> None:
+    """Plain-numpy twin of :func:`advance_modal` (dense D, for tests)."""
+    n = z0.shape[0]
+    d = np.zeros((n, n))
+    for p, i in enumerate(form.pair_index):
+        d[i : i + 2, i : i + 2] = form.pair_coef[p].reshape(2, 2)
+    for s, i in enumerate(form.single_index):
+        d[i, i] = form.single_coef[s]
+    z[0] = z0
+    for k in range(drive.shape[0]):
+        z[k + 1] = d @ z[k] + drive[k]
+
+
+def simulate_states_modal(
+    form: ModalForm, discrete: DiscreteModel, inputs: FloatArray, x0: FloatArray
+) -> FloatArray:
+    """State histories (B, nt, N) through the modal form; inputs (B, nt, m), x0 (B, N)."""
+    n_rec, nt, _ = inputs.shape
+    n = form.T.shape[0]
+    p0 = form.T_inv @ discrete.G0
+    p1 = form.T_inv @ discrete.G1
+    states = np.empty((n_rec, nt, n))
+    z = np.empty((nt, n))
+    for b in range(n_rec):
+        drive = np.ascontiguousarray(inputs[b, :-1] @ p0.T + inputs[b, 1:] @ p1.T)
+        z0 = form.T_inv @ x0[b]
+        advance_modal(form.pair_index, form.pair_coef, form.single_index, form.single_coef, drive, z0, z)
+        np.matmul(z, form.T.T, out=states[b])
+    return states
