@@ -26,7 +26,9 @@ def _root() -> None:
 
 # Command modules, each with a ``register(app: typer.Typer) -> None`` function.
 # --- command modules (one line each) ---
-_COMMAND_MODULES: tuple[str, ...] = ("vfcc.cli.model",)
+_COMMAND_MODULES: tuple[str, ...] = (
+    "vfcc.cli.model",
+)
 # --- end of command modules ---
 
 for _name in _COMMAND_MODULES:
