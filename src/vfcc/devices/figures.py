@@ -67,7 +67,7 @@ def harmonic_loops(
     f = positive_float("frequency", frequency, unit="Hz")
     dt = 1.0 / f / int(steps_per_cycle)
     nt = int(cycles) * int(steps_per_cycle)
-    t = np.arange(nt + 1) * dt
+    t = np.arange(nt + 1, dtype=np.float64) * dt
     x = x_hat * np.sin(2 * np.pi * f * t)
     v_step = np.diff(x) / dt  # exact mean velocity of each step, held over the step
     row = parameters.as_row()
