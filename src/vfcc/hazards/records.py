@@ -169,8 +169,9 @@ def read_at2(path: str | Path, *, name: str | None = None, source: MotionSource 
         raise RecordFormatError(label, f"cannot read the file ({exc.strerror or exc})") from exc
     lines = text.splitlines()
     if len(lines) < 4:
-        raise RecordFormatError(label, f"an AT2 file has 4 header lines; found {len(lines)} lines",
-                                line=len(lines) or None)
+        raise RecordFormatError(
+            label, f"an AT2 file has 4 header lines; found {len(lines)} lines", line=len(lines) or None
+        )
     header4 = lines[3]
     match = _NGA_HEADER.search(header4) or _LEGACY_HEADER.search(header4)
     if match is None:

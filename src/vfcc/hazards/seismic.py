@@ -190,8 +190,9 @@ def _check_grid(omega: ArrayLike) -> tuple[FloatArray, float]:
     return w, dw
 
 
-def _oscillator_variance_factor(omega_grid: FloatArray, g_vals: FloatArray, w_osc: FloatArray,
-                                damping: float) -> FloatArray:
+def _oscillator_variance_factor(
+    omega_grid: FloatArray, g_vals: FloatArray, w_osc: FloatArray, damping: float
+) -> FloatArray:
     """∫ G(w) |H(w; w_j)|² dw [m²] for each oscillator frequency w_j, |H|² = 1/((w_j²−w²)²+(2xi w_j w)²).
 
     G is interpolated linearly (zero outside the grid) onto a grid fine enough to resolve the
@@ -210,9 +211,9 @@ def _oscillator_variance_factor(omega_grid: FloatArray, g_vals: FloatArray, w_os
     out = np.empty(w_osc.size)
     chunk = max(1, int(4_000_000 // n_fine))
     for start in range(0, w_osc.size, chunk):
-        wj = w_osc[start:start + chunk, None]
+        wj = w_osc[start : start + chunk, None]
         h2 = 1.0 / ((wj**2 - wf[None, :] ** 2) ** 2 + (2.0 * damping * wj * wf[None, :]) ** 2)
-        out[start:start + chunk] = h2 @ gw
+        out[start : start + chunk] = h2 @ gw
     return out
 
 
@@ -431,8 +432,11 @@ def synthetic_ground_motion(
         raise InvalidInputError("duration", dur, f">= 15 dt = {15 * step:.4g} s")
     generator = _make_rng(seed, rng)
     env = Envelope() if envelope is None else envelope
-    if isinstance(match_iterations, bool) or not isinstance(match_iterations, int | np.integer) \
-            or match_iterations < 0:
+    if (
+        isinstance(match_iterations, bool)
+        or not isinstance(match_iterations, int | np.integer)
+        or match_iterations < 0
+    ):
         raise InvalidInputError("match_iterations", match_iterations, "an integer >= 0")
     if psd is None:
         w_psd, g_psd = spectrum_compatible_psd(spectrum, damping=damping)
@@ -450,8 +454,11 @@ def synthetic_ground_motion(
     stationary = np.fft.irfft(coeffs, n=n_fft)[:nt]
     time = step * np.arange(nt)
     acc = stationary * env(time)
-    periods = np.geomspace(0.05, 10.0, 60) if match_periods is None else positive_array(
-        "match_periods", match_periods, unit="s")
+    periods = (
+        np.geomspace(0.05, 10.0, 60)
+        if match_periods is None
+        else positive_array("match_periods", match_periods, unit="s")
+    )
     periods = np.sort(periods)
     target = spectrum.sa_si(periods)
     for _ in range(int(match_iterations)):
@@ -475,12 +482,14 @@ def _make_rng(
             raise InvalidInputError("rng", type(rng).__name__, "a numpy.random.Generator")
         return rng
     if seed is None:
-        raise InvalidInputError("seed", None, "an int, a numpy SeedSequence, or pass rng=Generator",
-                                hint="vfcc never draws from the global random state")
+        raise InvalidInputError(
+            "seed",
+            None,
+            "an int, a numpy SeedSequence, or pass rng=Generator",
+            hint="vfcc never draws from the global random state",
+        )
     if isinstance(seed, np.random.SeedSequence):
         return np.random.default_rng(seed)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or int(seed) < 0:
         raise InvalidInputError("seed", seed, "a non-negative integer or a SeedSequence")
     return np.random.default_rng(int(seed))
-
-

@@ -1,0 +1,525 @@
+"""Wind hazard: mean profile, Kaimal spectrum, Davenport coherence, Deodatis simulation, drag loads.
+
+Paper §5.1.4.2 and §5.2.1; formulas in REFERENCE.md section 5. Conventions:
+
+- Heights z [m] are floor elevations above ground (``ShearBuilding.floor_elevations``); areas A_i [m²]
+  are the facade areas lumped on each floor (the paper: A_i = L h_i, both facades as one panel).
+- Spectra are TWO-SIDED in circular frequency Ω [rad/s]: the variance is ∫_{−∞}^{∞} S(Ω) dΩ
+  = 2 ∫_0^∞ S(Ω) dΩ. (One-sided in Hz: S_1(n) = 4π S(Ω = 2πn).)
+- The simulated fluctuations v_i(t) [m/s] are zero-mean; the loads of eq. 38 add the mean speed V_i.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from vfcc._validation import FloatArray, as_float_array, positive_array, positive_float, same_length
+from vfcc.errors import InvalidInputError
+from vfcc.hazards.seismic import _make_rng
+
+__all__ = [
+    "WindField",
+    "WindLoadHistory",
+    "WindSite",
+    "coherence",
+    "mean_wind_loads",
+    "mean_wind_speed",
+    "shear_velocity",
+    "simulate_wind_field",
+    "wind_cross_spectral_matrix",
+    "wind_floor_loads",
+    "wind_load_components",
+    "wind_load_cross_spectrum",
+    "wind_speed_psd",
+    "wind_speed_variance",
+]
+
+SpectrumScaling = Literal["none", "beta"]
+
+
+@dataclass(frozen=True)
+class WindSite:
+    """Design wind and terrain of a site (PAPER §5.2.1 unless tagged).
+
+    Parameters
+    ----------
+    gust_speed:
+        Design 3-s gust speed V_0 at the reference height [m/s] (PAPER: 33 m/s, Q = 50 yr).
+    reference_height:
+        Height of V_0 [m] (10 m).
+    roughness_length:
+        Roughness length z* of the site [m] (PAPER: suburban, 0.3 m).
+    reference_roughness:
+        Roughness length z*0 of the reference (open) terrain of V_0 [m]. ASSUMED 0.05 m.
+    shear_velocity_ratio:
+        v*/v*0 [-] (PAPER: 1.15).
+    beta:
+        Friction-velocity variance factor beta = sigma_v²/v*² [-] (PAPER: 5.25); only used when
+        ``spectrum_scaling="beta"``.
+    gust_to_mean:
+        Conversion V_3s / V_mean of the reference speed [-]. ASSUMED 1.52 (hourly mean, Durst curve);
+        1.43 gives a 10-min mean; 1.0 uses the gust speed as the mean speed (no conversion). The paper
+        does not say; only a conversion reproduces its design values (REFERENCE §5).
+    air_density:
+        rho [kg/m³] (PAPER: 1.225).
+    coherence_decay:
+        Davenport decay coefficient C_z [-]. ASSUMED 10 (PUBLISHED typical value).
+    spectrum_scaling:
+        ``"none"``: the Kaimal spectrum as published (variance 6 v*²); ``"beta"``: scaled by beta/6 so
+        that the variance is beta v*² (ASSUMED option).
+    """
+
+    gust_speed: float = 33.0
+    reference_height: float = 10.0
+    roughness_length: float = 0.3
+    reference_roughness: float = 0.05
+    shear_velocity_ratio: float = 1.15
+    beta: float = 5.25
+    gust_to_mean: float = 1.52
+    air_density: float = 1.225
+    coherence_decay: float = 10.0
+    spectrum_scaling: SpectrumScaling = "none"
+
+    def __post_init__(self) -> None:
+        positive_float("gust_speed", self.gust_speed, unit="m/s")
+        positive_float("reference_height", self.reference_height, unit="m")
+        positive_float("roughness_length", self.roughness_length, unit="m")
+        positive_float("reference_roughness", self.reference_roughness, unit="m")
+        positive_float("shear_velocity_ratio", self.shear_velocity_ratio)
+        positive_float("beta", self.beta)
+        positive_float("air_density", self.air_density, unit="kg/m3")
+        positive_float("coherence_decay", self.coherence_decay, allow_zero=True)
+        if positive_float("gust_to_mean", self.gust_to_mean) < 1.0:
+            raise InvalidInputError("gust_to_mean", self.gust_to_mean, ">= 1 (a gust is not below the mean)")
+        if self.reference_height <= self.reference_roughness:
+            raise InvalidInputError(
+                "reference_height",
+                self.reference_height,
+                f"> reference_roughness = {self.reference_roughness} m",
+            )
+        if self.spectrum_scaling not in ("none", "beta"):
+            raise InvalidInputError("spectrum_scaling", self.spectrum_scaling, "'none' | 'beta'")
+
+    @property
+    def reference_mean_speed(self) -> float:
+        """Mean speed at the reference height in the reference terrain, V_0 / gust_to_mean [m/s]."""
+        return self.gust_speed / self.gust_to_mean
+
+
+def shear_velocity(site: WindSite) -> float:
+    """Shear (friction) velocity v* = 1.15 v*0 of the site [m/s].
+
+    v*0 = V_10 / (2.5 ln(z_ref/z*0)) from the logarithmic law in the reference terrain (REFERENCE §5).
+    """
+    v0 = site.reference_mean_speed / (2.5 * math.log(site.reference_height / site.reference_roughness))
+    return site.shear_velocity_ratio * v0
+
+
+def _heights(site: WindSite, heights: ArrayLike) -> FloatArray:
+    z = positive_array("heights", np.atleast_1d(np.asarray(heights, dtype=float)).ravel(), unit="m")
+    low = z <= site.roughness_length
+    if np.any(low):
+        i = int(np.flatnonzero(low)[0])
+        raise InvalidInputError(
+            f"heights[{i}]", float(z[i]), f"> roughness_length = {site.roughness_length} m"
+        )
+    return z
+
+
+def mean_wind_speed(site: WindSite, heights: ArrayLike) -> FloatArray:
+    """Mean wind speed V(z) = 2.5 v* ln(z/z*) [m/s] at ``heights`` [m] (REFERENCE §5)."""
+    z = _heights(site, heights)
+    return np.asarray(2.5 * shear_velocity(site) * np.log(z / site.roughness_length), dtype=np.float64)
+
+
+def _spectrum_factor(site: WindSite) -> float:
+    return site.beta / 6.0 if site.spectrum_scaling == "beta" else 1.0
+
+
+def wind_speed_psd(site: WindSite, heights: ArrayLike, omega: ArrayLike) -> FloatArray:
+    """TWO-SIDED Kaimal PSD of the along-wind fluctuation S_v(z, Ω) [(m/s)² s/rad], shape (n_freq, n).
+
+    S0(z, Ω) = ½ (1/2π) 200 v*² (z/V) / (1 + 50 |Ω| z/(2π V))^(5/3) (Kaimal et al. 1972, PUBLISHED
+    stand-in for the paper's unavailable Li et al. 2011 model; ASSUMED), times beta/6 when
+    ``spectrum_scaling="beta"``. Its integral over −∞ < Ω < ∞ is 6 v*² (or beta v*²).
+
+    Parameters
+    ----------
+    site:
+        Wind site.
+    heights:
+        Heights z [m] (> z*).
+    omega:
+        Circular frequencies Ω [rad/s] (any sign; |Ω| is used).
+    """
+    z = _heights(site, heights)
+    w = np.abs(as_float_array("omega", np.atleast_1d(np.asarray(omega, dtype=float)).ravel()))
+    u = shear_velocity(site)
+    v = mean_wind_speed(site, z)
+    zv = (z / v)[None, :]
+    s = 0.5 / (2 * np.pi) * 200.0 * u * u * zv / (1.0 + 50.0 * w[:, None] * zv / (2 * np.pi)) ** (5.0 / 3.0)
+    return np.asarray(s * _spectrum_factor(site), dtype=np.float64)
+
+
+def wind_speed_variance(
+    site: WindSite, heights: ArrayLike, cutoff_frequency: float | None = None
+) -> FloatArray:
+    """Variance of v(z) [(m/s)²]: 6 v*² (× beta/6), or the part below ``cutoff_frequency`` [rad/s].
+
+    Closed form: ∫_{−Ωc}^{Ωc} S0 dΩ = 6 v*² [1 − (1 + 50 Ωc z/(2π V))^(−2/3)].
+    """
+    z = _heights(site, heights)
+    u = shear_velocity(site)
+    total = 6.0 * u * u * _spectrum_factor(site) * np.ones_like(z)
+    if cutoff_frequency is None:
+        return total
+    wc = positive_float("cutoff_frequency", cutoff_frequency, unit="rad/s")
+    x = 50.0 * wc * z / (2 * np.pi * mean_wind_speed(site, z))
+    return np.asarray(total * (1.0 - (1.0 + x) ** (-2.0 / 3.0)), dtype=np.float64)
+
+
+def coherence(site: WindSite, heights: ArrayLike, omega: ArrayLike) -> FloatArray:
+    """Davenport coherence Coh(z_i, z_l, Ω) = exp(−C_z n |z_i − z_l| / (½(V_i + V_l))), n = |Ω|/2π.
+
+    Returns (n_freq, n, n) [-] (PUBLISHED form; C_z of the site).
+    """
+    z = _heights(site, heights)
+    w = np.abs(as_float_array("omega", np.atleast_1d(np.asarray(omega, dtype=float)).ravel()))
+    v = mean_wind_speed(site, z)
+    dz = np.abs(z[:, None] - z[None, :])
+    vm = 0.5 * (v[:, None] + v[None, :])
+    return np.asarray(
+        np.exp(-site.coherence_decay * (w[:, None, None] / (2 * np.pi)) * (dz / vm)[None]), dtype=np.float64
+    )
+
+
+def wind_cross_spectral_matrix(site: WindSite, heights: ArrayLike, omega: ArrayLike) -> FloatArray:
+    """Two-sided cross-spectral matrix S_il(Ω) = sqrt(S_i S_l) Coh_il [(m/s)² s/rad] (eq. 37).
+
+    Shape (n_freq, n, n).
+    """
+    s = wind_speed_psd(site, heights, omega)
+    root = np.sqrt(s)
+    return np.asarray(root[:, :, None] * root[:, None, :] * coherence(site, heights, omega), dtype=np.float64)
+
+
+def _areas(areas: ArrayLike, z: FloatArray) -> FloatArray:
+    a = positive_array("areas", np.atleast_1d(np.asarray(areas, dtype=float)).ravel(), unit="m2")
+    same_length(["heights", "areas"], [z, a])
+    return a
+
+
+def _drag(drag_coefficient: float) -> float:
+    return positive_float("drag_coefficient", drag_coefficient)
+
+
+def mean_wind_loads(
+    site: WindSite, heights: ArrayLike, areas: ArrayLike, drag_coefficient: float
+) -> FloatArray:
+    """Static wind loads P̄_i = ½ rho C_d A_i V_i² [N] per floor (eq. 38 with v = 0), shape (n,).
+
+    Parameters
+    ----------
+    heights:
+        Floor elevations z_i [m].
+    areas:
+        Facade area lumped on each floor A_i [m²].
+    drag_coefficient:
+        C_d [-] (PAPER: 1.4 for the 9-story, 1.3 for the 20-story building).
+    """
+    z = _heights(site, heights)
+    a = _areas(areas, z)
+    v = mean_wind_speed(site, z)
+    return np.asarray(0.5 * site.air_density * _drag(drag_coefficient) * a * v**2, dtype=np.float64)
+
+
+def wind_load_cross_spectrum(
+    site: WindSite, heights: ArrayLike, areas: ArrayLike, drag_coefficient: float, omega: ArrayLike
+) -> FloatArray:
+    """Cross-spectral matrix of the linearised fluctuating loads [N² s/rad], TWO-SIDED in Ω [rad/s].
+
+    p_i(t) = rho C_d A_i V_i v_i(t) (eq. 38 linearised, v² dropped), so
+    S_pipl(Ω) = (rho C_d)² A_i A_l V_i V_l S_vivl(Ω) (REFERENCE §4). Shape (n_freq, n, n).
+    Multiply by 2 for the one-sided density on Ω ≥ 0.
+    """
+    z = _heights(site, heights)
+    a = _areas(areas, z)
+    k = site.air_density * _drag(drag_coefficient) * a * mean_wind_speed(site, z)
+    return np.asarray(
+        k[None, :, None] * k[None, None, :] * wind_cross_spectral_matrix(site, z, omega), dtype=np.float64
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class WindField:
+    """A simulated wind-speed fluctuation field.
+
+    Attributes
+    ----------
+    time:
+        Sample times [s], shape (nt,).
+    heights:
+        Heights [m], shape (n,).
+    mean_speed:
+        Mean speeds V_i [m/s], shape (n,).
+    fluctuation:
+        v_i(t) [m/s], shape (nt, n).
+    dt:
+        Time step [s].
+    cutoff_frequency:
+        Upper cut-off frequency Ω_u [rad/s] actually used.
+    n_frequencies:
+        N, the number of frequency intervals below the cut-off.
+    period:
+        Period of the simulated (ergodic) process T0 = 2π n/ΔΩ [s].
+    """
+
+    time: FloatArray
+    heights: FloatArray
+    mean_speed: FloatArray
+    fluctuation: FloatArray
+    dt: float
+    cutoff_frequency: float
+    n_frequencies: int
+    period: float
+
+
+def _frequency_plan(
+    n: int, duration: float, dt: float, cutoff_frequency: float | None, n_frequencies: int | None
+) -> tuple[int, int, float]:
+    """Choose N, M and ΔΩ so that M ΔΩ dt = 2π exactly, M ≥ 2N and the period covers the duration."""
+    wu = (
+        math.pi / dt
+        if cutoff_frequency is None
+        else positive_float("cutoff_frequency", cutoff_frequency, unit="rad/s")
+    )
+    if wu > math.pi / dt * (1 + 1e-12):
+        raise InvalidInputError(
+            "dt",
+            dt,
+            f"<= pi/cutoff_frequency = {math.pi / wu:.4g} s (Deodatis: dt <= pi/w_u)",
+            hint="reduce dt or the cut-off frequency",
+        )
+    if n_frequencies is None:
+        need = math.ceil(duration * wu / (2 * math.pi * n))
+        n_freq = max(2048, 1 << max(0, math.ceil(math.log2(max(need, 1)))))
+    else:
+        if (
+            isinstance(n_frequencies, bool)
+            or not isinstance(n_frequencies, int | np.integer)
+            or n_frequencies < 16
+        ):
+            raise InvalidInputError("n_frequencies", n_frequencies, "an integer >= 16")
+        n_freq = int(n_frequencies)
+    m = math.ceil(2 * math.pi * n_freq / (dt * wu) - 1e-9)
+    m = max(m, 2 * n_freq)
+    dw = 2 * math.pi / (m * dt)
+    period = 2 * math.pi * n / dw
+    if period < duration * (1 - 1e-12):
+        need = math.ceil(duration * n_freq * dw / (2 * math.pi * n))
+        raise InvalidInputError(
+            "n_frequencies",
+            n_freq,
+            f">= {need}, so that the process period 2 pi n/dw = {period:.4g} s covers the duration "
+            f"{duration:.4g} s",
+        )
+    return n_freq, m, dw
+
+
+def simulate_wind_field(
+    site: WindSite,
+    heights: ArrayLike,
+    *,
+    duration: float,
+    dt: float,
+    seed: int | np.random.SeedSequence | None = None,
+    rng: np.random.Generator | None = None,
+    cutoff_frequency: float | None = 2 * math.pi * 5.0,
+    n_frequencies: int | None = None,
+) -> WindField:
+    """Simulate the along-wind fluctuations v_i(t) [m/s] (Deodatis 1996, ergodic, FFT form).
+
+    S0(Ω) = H(Ω) H(Ω)ᵀ (Cholesky of eq. 37 at each frequency), and for component j
+
+        f_j(t) = 2 Σ_{m≤j} Σ_l |H_jm(Ω_ml)| sqrt(ΔΩ) cos(Ω_ml t − θ_jm(Ω_ml) + Φ_ml),
+
+    with the double-indexed frequencies Ω_ml = l ΔΩ + m ΔΩ/n (l = 0…N−1, m = 1…n), ΔΩ = Ω_u/N and
+    independent uniform phases Φ_ml. Evaluated with one FFT of M ≥ 2N points per (j, m) pair
+    (REFERENCE §5). The field is Gaussian for many frequencies, ergodic in mean and correlation over
+    its period T0 = 2π n/ΔΩ, and its temporal variance over T0 equals the target's (below Ω_u).
+
+    Parameters
+    ----------
+    site:
+        Wind site.
+    heights:
+        Heights z_i [m] (> z*), n of them.
+    duration:
+        Length [s]; samples at 0, dt, …, duration (rounded to a whole number of steps).
+    dt:
+        Time step [s]; must satisfy dt ≤ π/Ω_u.
+    seed, rng:
+        Explicit seed or numpy Generator (exactly one).
+    cutoff_frequency:
+        Ω_u [rad/s]; default 2π·5 Hz (REFERENCE §5). None uses the Nyquist frequency π/dt.
+    n_frequencies:
+        N; default max(2048, the power of two that makes T0 ≥ duration).
+
+    Returns
+    -------
+    WindField
+        With ``fluctuation`` of shape (nt, n).
+    """
+    z = _heights(site, heights)
+    dur = positive_float("duration", duration, unit="s")
+    step = positive_float("dt", dt, unit="s")
+    nt = round(dur / step) + 1
+    generator = _make_rng(seed, rng)
+    n = z.size
+    n_freq, m_fft, dw = _frequency_plan(n, dur, step, cutoff_frequency, n_frequencies)
+    time = step * np.arange(nt, dtype=np.float64)
+    field = _deodatis_fft(site, z, n_freq, m_fft, dw, step, nt, generator)
+    return WindField(
+        time=time,
+        heights=z,
+        mean_speed=mean_wind_speed(site, z),
+        fluctuation=field,
+        dt=step,
+        cutoff_frequency=n_freq * dw,
+        n_frequencies=n_freq,
+        period=2 * math.pi * n / dw,
+    )
+
+
+def _deodatis_fft(
+    site: WindSite,
+    z: FloatArray,
+    n_freq: int,
+    m_fft: int,
+    dw: float,
+    dt: float,
+    nt: int,
+    generator: np.random.Generator,
+) -> FloatArray:
+    n = z.size
+    phases = generator.uniform(0.0, 2.0 * np.pi, size=(n, n_freq))  # Φ_ml, m = 1..n, l = 0..N-1
+    q = np.arange(nt) % m_fft
+    t = dt * np.arange(nt)
+    out = np.zeros((nt, n))
+    base = dw * np.arange(n_freq)
+    for m in range(n):  # column m of the Cholesky factor, at frequencies Ω_ml = l dw + (m+1) dw / n
+        w_m = base + (m + 1) * dw / n
+        s = wind_cross_spectral_matrix(site, z, w_m)
+        h = _safe_cholesky(s)[:, :, m]  # (N, n): H_jm(Ω_ml) for all j (zero for j < m)
+        b = np.zeros((m_fft, n), dtype=np.complex128)
+        b[:n_freq, m:] = 2.0 * h[:, m:] * math.sqrt(dw) * np.exp(1j * phases[m])[:, None]
+        g = np.fft.ifft(b, axis=0) * m_fft  # h_jm(q dt) = Σ_l B_jm(l dw) exp(i l dw q dt)
+        mod = np.exp(1j * (m + 1) * dw * t / n)
+        out[:, m:] += np.real(g[q, m:] * mod[:, None])
+    return out
+
+
+def _safe_cholesky(s: FloatArray) -> FloatArray:
+    """Batched Cholesky of positive semi-definite matrices (a tiny diagonal jitter where needed)."""
+    try:
+        return np.asarray(np.linalg.cholesky(s), dtype=np.float64)
+    except np.linalg.LinAlgError:
+        scale = np.einsum("kii->k", s) / s.shape[1]
+        jitter = 1e-12 * np.maximum(scale, np.finfo(float).tiny)
+        return np.asarray(
+            np.linalg.cholesky(s + jitter[:, None, None] * np.eye(s.shape[1])), dtype=np.float64
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class WindLoadHistory:
+    """Wind loads on the floors (eq. 38).
+
+    Attributes
+    ----------
+    time:
+        Sample times [s] (nt,).
+    total:
+        P_w,i(t) = ½ rho C_d A_i (V_i + v_i(t))² [N], (nt, n).
+    mean:
+        P̄_i = ½ rho C_d A_i V_i² [N], (n,).
+    fluctuating:
+        total − mean [N], (nt, n) (includes the quadratic term ½ rho C_d A_i v_i²).
+    field:
+        The wind field that produced them.
+    """
+
+    time: FloatArray
+    total: FloatArray
+    mean: FloatArray
+    fluctuating: FloatArray
+    field: WindField
+
+
+def wind_load_components(
+    site: WindSite,
+    heights: ArrayLike,
+    areas: ArrayLike,
+    drag_coefficient: float,
+    *,
+    duration: float,
+    dt: float,
+    seed: int | np.random.SeedSequence | None = None,
+    rng: np.random.Generator | None = None,
+    cutoff_frequency: float | None = 2 * math.pi * 5.0,
+    n_frequencies: int | None = None,
+) -> WindLoadHistory:
+    """Simulate a wind field and its floor loads of eq. 38, with mean and fluctuating parts [N]."""
+    z = _heights(site, heights)
+    a = _areas(areas, z)
+    cd = _drag(drag_coefficient)
+    wf = simulate_wind_field(
+        site,
+        z,
+        duration=duration,
+        dt=dt,
+        seed=seed,
+        rng=rng,
+        cutoff_frequency=cutoff_frequency,
+        n_frequencies=n_frequencies,
+    )
+    k = 0.5 * site.air_density * cd * a
+    total = k[None, :] * (wf.mean_speed[None, :] + wf.fluctuation) ** 2  # eq. 38
+    mean = k * wf.mean_speed**2
+    return WindLoadHistory(time=wf.time, total=total, mean=mean, fluctuating=total - mean[None, :], field=wf)
+
+
+def wind_floor_loads(
+    site: WindSite,
+    heights: ArrayLike,
+    areas: ArrayLike,
+    drag_coefficient: float,
+    *,
+    duration: float,
+    dt: float,
+    seed: int | np.random.SeedSequence | None = None,
+    rng: np.random.Generator | None = None,
+    cutoff_frequency: float | None = 2 * math.pi * 5.0,
+    n_frequencies: int | None = None,
+) -> FloatArray:
+    """Total floor wind loads P_w,i(t) = ½ rho C_d A_i (V_i + v_i(t))² [N] (eq. 38), shape (nt, n).
+
+    For ``Excitation.floor_loads``. See :func:`wind_load_components` for the mean and fluctuating parts.
+    """
+    return wind_load_components(
+        site,
+        heights,
+        areas,
+        drag_coefficient,
+        duration=duration,
+        dt=dt,
+        seed=seed,
+        rng=rng,
+        cutoff_frequency=cutoff_frequency,
+        n_frequencies=n_frequencies,
+    ).total
