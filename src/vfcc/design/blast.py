@@ -150,7 +150,7 @@ def blast_node_response(
     mass: nodal cladding mass m_b [kg] (= m_c/2).
     stiffness: connection stiffness per node k_c [N/m] (= k_ce/2).
     friction: passive-on friction force F_c0 [N] (>= 0).
-    peak_force: pulse peak p̂_b [N] (eq. 4).
+    peak_force: pulse peak p̂_b [N] (eq. 4), >= 0.
     duration: pulse duration t_p [s].
     gap: cladding–rubber spacing l_cr [m].
     k_r: bumper impact stiffness [N/m^2.65]; l_r: bumper thickness [m].
@@ -161,7 +161,7 @@ def blast_node_response(
     m = positive_float("mass", mass, unit="kg")
     k = positive_float("stiffness", stiffness, unit="N/m")
     fc = positive_float("friction", friction, unit="N", allow_zero=True)
-    p = positive_float("peak_force", peak_force, unit="N")
+    p = positive_float("peak_force", peak_force, unit="N", allow_zero=True)
     tp = positive_float("duration", duration, unit="s")
     l_cr = positive_float("gap", gap, unit="m")
     c = positive_float("damping", damping, unit="N s/m", allow_zero=True)
@@ -171,7 +171,7 @@ def blast_node_response(
     osc = _Osc(m, c, k)
     if osc.xi >= 1.0:
         raise InvalidInputError("damping", c, f"< {2 * math.sqrt(k * m):.4g} N s/m (underdamped connection)")
-    static = p / kse
+    static = p / kse if p > 0 else math.inf
     nan = math.nan
     if p <= fc:  # friction is never overcome: the connection does not slide
         return BlastNodeResponse(
