@@ -171,13 +171,16 @@ def test_modal_kernel_twin() -> None:
     form = modal_form(model.state_space().A, d)
     assert form is not None
     rng = np.random.default_rng(0)
-    drive = rng.standard_normal((50, d.Ad.shape[0]))
-    z0 = rng.standard_normal(d.Ad.shape[0])
-    za, zb = np.empty((51, z0.size)), np.empty((51, z0.size))
+    n_states = d.Ad.shape[0]
+    p0, p1 = rng.standard_normal((n_states, 2)), rng.standard_normal((n_states, 2))
+    inputs = rng.standard_normal((51, 2))
+    z0 = rng.standard_normal(n_states)
+    za, zb = np.empty((51, n_states)), np.empty((51, n_states))
     from vfcc.simulate.modal import advance_modal
 
-    advance_modal(form.pair_index, form.pair_coef, form.single_index, form.single_coef, drive, z0, za)
-    advance_modal_numpy(form, drive, z0, zb)
+    blocks = (form.pair_index, form.pair_coef, form.single_index, form.single_coef)
+    advance_modal(*blocks, p0, p1, inputs, z0, za)
+    advance_modal_numpy(form, p0, p1, inputs, z0, zb)
     np.testing.assert_allclose(za, zb, rtol=1e-12, atol=1e-12)
 
 

@@ -18,11 +18,18 @@ from vfcc._validation import FloatArray
 
 
 def exogenous_drive(g0: FloatArray, g1: FloatArray, inputs: FloatArray) -> FloatArray:
-    """r_k = G0 u_k + G1 u_{k+1} for every step: inputs (nt, m) → drive (nt-1, N)."""
-    return inputs[:-1] @ g0.T + inputs[1:] @ g1.T
+    """r_k = G0 u_k + G1 u_{k+1} for every step: inputs (nt, m) → drive (nt-1, N).
+
+    Input columns that are zero throughout cost nothing.
+    """
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=0))
+    if active.size == 0:
+        return np.zeros((inputs.shape[0] - 1, g0.shape[0]))
+    u = inputs[:, active]
+    return u[:-1] @ g0[:, active].T + u[1:] @ g1[:, active].T
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def matvec_into(a: FloatArray, x: FloatArray, r: FloatArray, out: FloatArray) -> None:  # pragma: no cover
     """out = a @ x + r (one exact linear step with its drive r)."""
     n_rows, n_cols = a.shape
@@ -33,7 +40,7 @@ def matvec_into(a: FloatArray, x: FloatArray, r: FloatArray, out: FloatArray) ->
         out[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def add_matvec(a: FloatArray, x: FloatArray, out: FloatArray) -> None:  # pragma: no cover
     """out += a @ x (adds a held device force Γ_f F to a step)."""
     n_rows, n_cols = a.shape

@@ -94,28 +94,43 @@ def advance_modal(
     pair_coef: FloatArray,
     single_index: np.ndarray,
     single_coef: FloatArray,
-    drive: FloatArray,
+    p0: FloatArray,
+    p1: FloatArray,
+    inputs: FloatArray,
     z0: FloatArray,
     z: FloatArray,
 ) -> None:  # pragma: no cover
-    """Fill z (nt, N) with z_0 = z0 and z_{k+1} = D z_k + q_k for the block-diagonal D."""
+    """Fill z (nt, N) with z_0 = z0 and z_{k+1} = D z_k + P0 u_k + P1 u_{k+1} (D block diagonal).
+
+    ``p0``, ``p1`` (N, m) are the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of the m active inputs and
+    ``inputs`` (nt, m) their samples.
+    """
+    n = z0.shape[0]
+    m = inputs.shape[1]
+    q = np.empty(n)
     z[0, :] = z0
-    for k in range(drive.shape[0]):
+    for k in range(inputs.shape[0] - 1):
+        for i in range(n):
+            s = 0.0
+            for c in range(m):
+                s += p0[i, c] * inputs[k, c] + p1[i, c] * inputs[k + 1, c]
+            q[i] = s
         zk = z[k]
         zn = z[k + 1]
-        q = drive[k]
         for p in range(pair_index.shape[0]):
             i = pair_index[p]
             a = zk[i]
             b = zk[i + 1]
             zn[i] = pair_coef[p, 0] * a + pair_coef[p, 1] * b + q[i]
             zn[i + 1] = pair_coef[p, 2] * a + pair_coef[p, 3] * b + q[i + 1]
-        for s in range(single_index.shape[0]):
-            i = single_index[s]
-            zn[i] = single_coef[s] * zk[i] + q[i]
+        for s_ in range(single_index.shape[0]):
+            i = single_index[s_]
+            zn[i] = single_coef[s_] * zk[i] + q[i]
 
 
-def advance_modal_numpy(form: ModalForm, drive: FloatArray, z0: FloatArray, z: FloatArray) -> None:
+def advance_modal_numpy(
+    form: ModalForm, p0: FloatArray, p1: FloatArray, inputs: FloatArray, z0: FloatArray, z: FloatArray
+) -> None:
     """Plain-numpy twin of :func:`advance_modal` (dense D, for tests)."""
     n = z0.shape[0]
     d = np.zeros((n, n))
@@ -124,8 +139,8 @@ def advance_modal_numpy(form: ModalForm, drive: FloatArray, z0: FloatArray, z: F
     for s, i in enumerate(form.single_index):
         d[i, i] = form.single_coef[s]
     z[0] = z0
-    for k in range(drive.shape[0]):
-        z[k + 1] = d @ z[k] + drive[k]
+    for k in range(inputs.shape[0] - 1):
+        z[k + 1] = d @ z[k] + p0 @ inputs[k] + p1 @ inputs[k + 1]
 
 
 def simulate_states_modal(
@@ -134,13 +149,14 @@ def simulate_states_modal(
     """State histories (B, nt, N) through the modal form; inputs (B, nt, m), x0 (B, N)."""
     n_rec, nt, _ = inputs.shape
     n = form.T.shape[0]
-    p0 = form.T_inv @ discrete.G0
-    p1 = form.T_inv @ discrete.G1
     states = np.empty((n_rec, nt, n))
     z = np.empty((nt, n))
     for b in range(n_rec):
-        drive = np.ascontiguousarray(inputs[b, :-1] @ p0.T + inputs[b, 1:] @ p1.T)
+        active = np.flatnonzero(np.any(inputs[b] != 0.0, axis=0))
+        p0 = np.ascontiguousarray(form.T_inv @ discrete.G0[:, active])
+        p1 = np.ascontiguousarray(form.T_inv @ discrete.G1[:, active])
+        u = np.ascontiguousarray(inputs[b][:, active])
         z0 = form.T_inv @ x0[b]
-        advance_modal(form.pair_index, form.pair_coef, form.single_index, form.single_coef, drive, z0, z)
+        advance_modal(form.pair_index, form.pair_coef, form.single_index, form.single_coef, p0, p1, u, z0, z)
         np.matmul(z, form.T.T, out=states[b])
     return states

@@ -1,0 +1,306 @@
+"""Nonlinear time stepping: exact linear step + VFCC friction, rubber bumpers and the controller.
+
+Each step k (REFERENCE §10):
+
+1. the device forces F_k are computed from the state X_k: the controller's command (passive-on,
+   passive-off, or the clipped LQR of eq. 36 with F_req = −G_f X_k), the LuGre friction at the commanded
+   level with its exact bristle update, and the bumper contact force (eqs. 1–2);
+2. F_k is held over the step (zero-order hold through the exact discrete Γ_f), the exogenous loads vary
+   linearly (first-order hold), and the linear part is advanced exactly:
+   X_{k+1} = Φ X_k + G0 u_k + G1 u_{k+1} + Γ_f F_k.
+
+The linear spring k_c and dashpot c_c0 of each connection are already in the model's K and C.
+
+The compiled loop (:func:`vfcc.devices._kernels.nonlinear_kernel`) runs either on the physical state or
+on the real modal coordinates of the linear model (the block-diagonal Φ of :mod:`vfcc.simulate.modal`,
+cheaper per step); :func:`simulate_devices_numpy` is its plain-numpy twin (physical coordinates, all
+records advanced together).
+
+Energy bookkeeping (relative coordinates, eq. 31 multiplied by ẋᵀ):
+E_in = ∫ ẋᵀ(−M E_g a_g + E_w p_w + E_b p_b) dt = ½ẋᵀMẋ + ½xᵀKx + ∫ẋᵀCẋ dt + Σ_nodes ∫ F ẋ_c dt.
+The device work per node is exact for a held force (Σ F_k Δx_c); the input and viscous integrals use
+the trapezoidal rule on the exact states.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import xarray as xr
+
+from vfcc._validation import FloatArray, as_float_array
+from vfcc.control.semiactive import Controller
+from vfcc.devices import _kernels as dk
+from vfcc.devices.bumper import MIN_IMPACT_VELOCITY, indentation, rubber_force
+from vfcc.devices.connectors import DeviceSet
+from vfcc.devices.lugre import actuator_update, clamp_level, lugre_force, lugre_update
+from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
+from vfcc.structure.model import StateSpace, StructureModel
+
+from . import _kernels
+from .discretize import DiscreteModel, discretize
+from .loads import Excitation
+from .modal import modal_form
+
+#: Default integration steps per hazard [s] (REFERENCE §12; justified by the dt-halving tests).
+DEFAULT_TIME_STEPS: dict[str, float] = {"seismic": 0.002, "blast": 0.0005, "wind": 0.002}
+
+_DEVICE_UNITS = {
+    "device_force": ("N", "device force (friction + bumper), positive opposes positive x_c, held over the step"),
+    "command": ("N", "controller command F_act (eq. 36; F_cp for passive-on, 0 for passive-off)"),
+    "bumper_indentation": ("m", "rubber bumper indentation x_r"),
+    "dissipated_energy": ("J", "work absorbed by the node's devices, cumulative (includes stored bristle/rubber energy)"),
+    "input_energy": ("J", "work of the external loads, relative coordinates, cumulative"),
+    "kinetic_energy": ("J", "kinetic energy 1/2 v'Mv (relative coordinates)"),
+    "strain_energy": ("J", "strain energy 1/2 x'Kx"),
+    "viscous_energy": ("J", "energy dissipated by the linear dashpots, cumulative"),
+}
+
+
+def _initial_levels(devices: DeviceSet, controller: Controller) -> FloatArray:
+    lugre, has, _, _ = devices.tables()
+    if controller.kind == "passive_on":
+        return np.where(has, lugre[:, 0], lugre[:, 7])
+    return lugre[:, 7].copy()
+
+
+def _check(model: StructureModel, devices: DeviceSet, controller: Controller) -> None:
+    if devices.n_nodes != model.n_nodes:
+        raise ShapeMismatchError(
+            "devices", f"{devices.n_nodes} nodes", f"one entry per connection node ({model.n_nodes})"
+        )
+    if controller.gain is not None and controller.gain.shape != (model.n_nodes, 6 * model.n):
+        raise ShapeMismatchError(
+            "controller.gain", f"shape {controller.gain.shape}", f"({model.n_nodes}, {6 * model.n})"
+        )
+
+
+def simulate_devices_compiled(
+    model: StructureModel,
+    discrete: DiscreteModel,
+    drive: FloatArray,
+    x0: FloatArray,
+    devices: DeviceSet,
+    controller: Controller,
+    *,
+    a: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """States (B, nt, 6n), device forces, commands and bumper indentations (B, nt, 2n), compiled.
+
+    ``drive`` (B, nt-1, 6n) is the exogenous drive G0 u_k + G1 u_{k+1}; ``a`` (the continuous state
+    matrix), when given, enables the modal coordinates when they are well conditioned.
+    """
+    _check(model, devices, controller)
+    n, nc = model.n, model.n_nodes
+    n_s = 6 * n
+    n_rec, nt1, _ = drive.shape
+    nt = nt1 + 1
+    lugre, has_l, bump, has_b = devices.tables()
+    select = np.zeros((2 * nc, n_s))
+    select[np.arange(nc), n + np.arange(nc)] = 1.0  # x_c
+    select[nc + np.arange(nc), 4 * n + np.arange(nc)] = 1.0  # ẋ_c
+    rows = [select] if controller.gain is None else [select, -controller.gain]
+    out_map = np.vstack(rows)
+    form = modal_form(a, discrete) if a is not None else None
+    if form is not None:
+        out_map_s = np.ascontiguousarray(out_map @ form.T)
+        gf = np.ascontiguousarray(form.T_inv @ discrete.Gf)
+        drive_s = np.ascontiguousarray(drive @ form.T_inv.T)
+        s0 = np.ascontiguousarray(x0 @ form.T_inv.T)
+        pair_index, pair_coef = form.pair_index, form.pair_coef
+        single_index, single_coef = form.single_index, form.single_coef
+    else:
+        out_map_s = np.ascontiguousarray(out_map)
+        gf = np.ascontiguousarray(discrete.Gf)
+        drive_s = np.ascontiguousarray(drive)
+        s0 = np.ascontiguousarray(x0)
+        pair_index = np.zeros(0, dtype=np.int64)
+        pair_coef = np.zeros((0, 4))
+        single_index = np.zeros(0, dtype=np.int64)
+        single_coef = np.zeros(0)
+    states = np.empty((n_rec, nt, n_s))
+    forces = np.zeros((n_rec, nt, nc))
+    commands = np.zeros((n_rec, nt, nc))
+    indents = np.zeros((n_rec, nt, nc))
+    dk.nonlinear_kernel(
+        np.ascontiguousarray(discrete.Ad), gf, out_map_s, drive_s, s0,
+        pair_index, pair_coef, single_index, single_coef, form is not None,
+        controller.code, lugre, has_l, bump, has_b, _initial_levels(devices, controller), discrete.dt,
+        states, forces, commands, indents,
+    )  # fmt: skip
+    if form is not None:
+        for b in range(n_rec):
+            states[b] = states[b] @ form.T.T
+    return states, forces, commands, indents
+
+
+def simulate_devices_numpy(
+    model: StructureModel,
+    discrete: DiscreteModel,
+    drive: FloatArray,
+    x0: FloatArray,
+    devices: DeviceSet,
+    controller: Controller,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Plain-numpy twin of :func:`simulate_devices_compiled` (physical coordinates, records together)."""
+    _check(model, devices, controller)
+    n, nc = model.n, model.n_nodes
+    n_rec, nt1, n_s = drive.shape
+    nt = nt1 + 1
+    dt = discrete.dt
+    capacity = devices.capacities
+    states = np.empty((n_rec, nt, n_s))
+    forces = np.zeros((n_rec, nt, nc))
+    commands = np.zeros((n_rec, nt, nc))
+    indents = np.zeros((n_rec, nt, nc))
+    states[:, 0] = x0
+    z = np.zeros((n_rec, nc))
+    level = np.broadcast_to(_initial_levels(devices, controller), (n_rec, nc)).copy()
+    v_imp = np.zeros((n_rec, nc))
+    friction_groups = _groups(devices.friction)
+    bumper_groups = _groups(devices.bumpers)
+    ad_t = discrete.Ad.T
+    gf_t = discrete.Gf.T
+    for k in range(nt):
+        x = states[:, k]
+        xc = x[:, n : 3 * n]
+        vc = x[:, 4 * n :]
+        cmd = np.where(devices.has_friction, controller.command(state=x, capacity=capacity), 0.0)
+        f = np.zeros((n_rec, nc))
+        for p, idx in friction_groups:
+            lev = level[:, idx] if p.actuator_time_constant > 0 else clamp_level(cmd[:, idx], p)
+            f_fr, _ = lugre_force(z[:, idx], vc[:, idx], lev, p)
+            f[:, idx] += f_fr
+            z[:, idx] = lugre_update(z[:, idx], vc[:, idx], lev, p, dt=dt)
+            level[:, idx] = actuator_update(lev, cmd[:, idx], p, dt=dt)
+        for bp, idx in bumper_groups:
+            x_r, xd, side = indentation(xc[:, idx], vc[:, idx], bp)
+            new = (side != 0) & (v_imp[:, idx] == 0.0)
+            v_new = np.where(new, np.maximum(np.abs(xd), MIN_IMPACT_VELOCITY), v_imp[:, idx])
+            v_imp[:, idx] = np.where(side != 0, v_new, 0.0)
+            f[:, idx] += side * rubber_force(x_r, xd, v_imp[:, idx], bp)
+            indents[:, k, idx] = x_r
+        forces[:, k] = f
+        commands[:, k] = cmd
+        if k < nt - 1:
+            states[:, k + 1] = x @ ad_t + drive[:, k] + f @ gf_t
+    return states, forces, commands, indents
+
+
+def _groups(items: Sequence[object | None]) -> list[tuple[object, np.ndarray]]:  # type: ignore[misc]
+    """Nodes grouped by equal parameter objects (to apply the vectorised laws group by group)."""
+    groups: dict[object, list[int]] = {}
+    for j, p in enumerate(items):
+        if p is not None:
+            groups.setdefault(p, []).append(j)
+    return [(p, np.array(idx)) for p, idx in groups.items()]
+
+
+def energy_histories(
+    model: StructureModel,
+    state_space: StateSpace,
+    states: FloatArray,
+    inputs: FloatArray,
+    forces: FloatArray,
+    dt: float,
+) -> dict[str, FloatArray]:
+    """Cumulative energy terms (B, nt) and per-node device work (B, nt, 2n) [J]."""
+    n3 = model.n_dof
+    x = states[..., :n3]
+    v = states[..., n3:]
+    m, k, c = model.M, model.K, model.C
+    kinetic = 0.5 * np.einsum("btj,ij,bti->bt", v, m, v)
+    strain = 0.5 * np.einsum("btj,ij,bti->bt", x, k, x)
+    e_exo = np.hstack([-(m @ model.E_g)[:, None], model.E_w, model.E_b])  # f_ext = e_exo u
+    p_in = np.einsum("bti,ij,btj->bt", v, e_exo, inputs)
+    p_visc = np.einsum("btj,ij,bti->bt", v, c, v)
+
+    def cumtrapz(p: FloatArray) -> FloatArray:
+        out = np.zeros_like(p)
+        out[:, 1:] = np.cumsum(0.5 * (p[:, 1:] + p[:, :-1]) * dt, axis=1)
+        return out
+
+    n = model.n
+    dx = np.diff(states[:, :, n:n3], axis=1)
+    work = np.zeros_like(forces)
+    work[:, 1:] = np.cumsum(forces[:, :-1] * dx, axis=1)
+    return {
+        "input_energy": cumtrapz(p_in),
+        "kinetic_energy": kinetic,
+        "strain_energy": strain,
+        "viscous_energy": cumtrapz(p_visc),
+        "dissipated_energy": work,
+    }
+
+
+def simulate_with_devices(
+    model: StructureModel,
+    batch: Sequence[Excitation],
+    *,
+    devices: DeviceSet,
+    controller: Controller | None = None,
+    duration: float | None = None,
+    initial_state: FloatArray | None = None,
+    method: str = "auto",
+) -> xr.Dataset:
+    """The nonlinear counterpart of :func:`vfcc.simulate.run.simulate` (same Dataset plus device variables).
+
+    ``controller`` defaults to passive-on. ``method``: ``"auto"``/``"modal"`` compiled loop in modal
+    coordinates when well conditioned (else physical), ``"compiled"`` compiled loop in physical
+    coordinates, ``"numpy"`` the plain-numpy twin.
+    """
+    from .run import _batch_inputs, response_dataset  # run imports this module lazily
+
+    if method not in ("auto", "modal", "compiled", "numpy"):
+        raise InvalidInputError("method", method, "'auto', 'modal', 'compiled' or 'numpy'")
+    if not isinstance(devices, DeviceSet):
+        raise InvalidInputError("devices", devices, "a vfcc.devices.connectors.DeviceSet")
+    ctrl = Controller.passive_on() if controller is None else controller
+    if not isinstance(ctrl, Controller):
+        raise InvalidInputError("controller", controller, "a vfcc.control.semiactive.Controller")
+    dt, inputs = _batch_inputs(model, list(batch), duration)
+    state_space = model.state_space()
+    active = np.any(inputs != 0.0, axis=(0, 1))
+    discrete = discretize(state_space, dt, active_inputs=active, include_devices=True)
+    n_rec, nt, _ = inputs.shape
+    n_s = 6 * model.n
+    x0 = np.zeros((n_rec, n_s))
+    if initial_state is not None:
+        x_init = as_float_array("initial_state", initial_state)
+        if x_init.shape not in ((n_s,), (n_rec, n_s)):
+            raise ShapeMismatchError("initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})")
+        x0[:] = x_init
+    drive = np.ascontiguousarray(
+        np.stack([_kernels.exogenous_drive(discrete.G0, discrete.G1, inputs[b]) for b in range(n_rec)])
+    )
+    if method == "numpy":
+        out = simulate_devices_numpy(model, discrete, drive, x0, devices, ctrl)
+    else:
+        a = state_space.A if method in ("auto", "modal") else None
+        out = simulate_devices_compiled(model, discrete, drive, x0, devices, ctrl, a=a)
+    states, forces, commands, indents = out
+    if not np.all(np.isfinite(states)):
+        raise SimulationError("the nonlinear simulation produced non-finite states; reduce dt")
+    names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
+    if len(set(names)) != len(names):
+        names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
+    ds = response_dataset(
+        model, state_space, states, inputs, dt,
+        names=names, sources=[exc.source for exc in batch], device_forces=forces,
+    )  # fmt: skip
+    node_vars = {"device_force": forces, "command": commands, "bumper_indentation": indents}
+    energies = energy_histories(model, state_space, states, inputs, forces, dt)
+    for name, values in node_vars.items():
+        ds[name] = (("record", "time", "node"), values)
+    ds["dissipated_energy"] = (("record", "time", "node"), energies.pop("dissipated_energy"))
+    for name, values in energies.items():
+        ds[name] = (("record", "time"), values)
+    for name, (unit, text) in _DEVICE_UNITS.items():
+        ds[name].attrs.update(units=unit, long_name=text)
+    ds.attrs.update(
+        controller=ctrl.kind,
+        friction_nodes=int(devices.has_friction.sum()),
+        bumper_nodes=int(devices.has_bumper.sum()),
+    )
+    return ds
