@@ -103,3 +103,170 @@ def lugre_response_kernel(
         force[k] = f
         zs[k] = z
     return force, zs
+
+
+# ---------------------------------------------------------------------------------------------------
+# Coupled nonlinear stepping: exact linear step + device forces held over the step (ZOH).
+
+KIND_PASSIVE_ON = 0
+KIND_PASSIVE_OFF = 1
+KIND_CLIPPED_LQR = 2
+
+
+@njit(cache=True)
+def device_forces(
+    xc: np.ndarray,
+    vc: np.ndarray,
+    f_req: np.ndarray,
+    kind: int,
+    lugre: np.ndarray,
+    has_lugre: np.ndarray,
+    bump: np.ndarray,
+    has_bump: np.ndarray,
+    z: np.ndarray,
+    level: np.ndarray,
+    v_imp: np.ndarray,
+    dt: float,
+    force: np.ndarray,
+    command: np.ndarray,
+    indent: np.ndarray,
+) -> None:
+    """Device forces of one step from the node motion; updates the bristle, level and impact states.
+
+    ``command`` receives F_act (eq. 36, signed) for the clipped LQR, F_cp for passive-on, 0 for
+    passive-off. The friction level used over the step is |command| (clamped at the minimum), or the
+    lagged actuator level when the time constant is > 0.
+    """
+    for j in range(xc.shape[0]):
+        f = 0.0
+        cmd = 0.0
+        if has_lugre[j]:
+            row = lugre[j]
+            cap = row[_CAP]
+            if kind == KIND_PASSIVE_ON:
+                cmd = cap
+            elif kind == KIND_CLIPPED_LQR:
+                fr = f_req[j]
+                if fr * vc[j] > 0.0:  # eq. 36: dissipative
+                    if abs(fr) < cap:
+                        cmd = fr
+                    else:
+                        cmd = cap if fr > 0.0 else -cap
+            target = abs(cmd)
+            if target < row[_MIN]:
+                target = row[_MIN]
+            tau = row[_TAU]
+            lev = level[j] if tau > 0.0 else target
+            fj, z[j] = lugre_step(z[j], vc[j], lev, row, dt)
+            f += fj
+            level[j] = target + (lev - target) * math.exp(-dt / tau) if tau > 0.0 else target
+        if has_bump[j]:
+            fb, xr, v_imp[j] = bumper_step(xc[j], vc[j], v_imp[j], bump[j])
+            f += fb
+            indent[j] = xr
+        else:
+            indent[j] = 0.0
+        force[j] = f
+        command[j] = cmd
+
+
+@njit(cache=True, fastmath=True)
+def _matvec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    for i in range(a.shape[0]):
+        s = 0.0
+        for j in range(a.shape[1]):
+            s += a[i, j] * x[j]
+        out[i] = s
+
+
+@njit(cache=True, fastmath=True)
+def _add_matvec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    for i in range(a.shape[0]):
+        s = 0.0
+        for j in range(a.shape[1]):
+            s += a[i, j] * x[j]
+        out[i] += s
+
+
+@njit(cache=True)
+def nonlinear_kernel(
+    ad: np.ndarray,
+    gf: np.ndarray,
+    out_map: np.ndarray,
+    drive: np.ndarray,
+    s0: np.ndarray,
+    pair_index: np.ndarray,
+    pair_coef: np.ndarray,
+    single_index: np.ndarray,
+    single_coef: np.ndarray,
+    modal: bool,
+    kind: int,
+    lugre: np.ndarray,
+    has_lugre: np.ndarray,
+    bump: np.ndarray,
+    has_bump: np.ndarray,
+    level0: np.ndarray,
+    dt: float,
+    states: np.ndarray,
+    forces: np.ndarray,
+    commands: np.ndarray,
+    indents: np.ndarray,
+) -> None:
+    """Nonlinear time stepping of a batch of records.
+
+    Coordinates s are either the physical state X (``modal=False``; transition ``ad`` dense) or the
+    real modal coordinates z = T⁻¹ X (``modal=True``; transition given by the 2×2 and 1×1 blocks,
+    ``ad`` unused). Per step k::
+
+        y_k = out_map s_k             (y = [x_c (nc); ẋ_c (nc); F_req (nc)], F_req only for the LQR)
+        F_k = devices(y_k)            (held over the step)
+        s_{k+1} = Φ s_k + drive_k + gf F_k
+
+    Shapes: drive (B, nt-1, N), s0 (B, N), out_map (2nc or 3nc, N), gf (N, nc); outputs states
+    (B, nt, N), forces / commands / indents (B, nt, nc).
+    """
+    n_rec = drive.shape[0]
+    nt = drive.shape[1] + 1
+    n_s = s0.shape[1]
+    nc = gf.shape[1]
+    n_out = out_map.shape[0]
+    y = np.empty(n_out)
+    z = np.empty(nc)
+    level = np.empty(nc)
+    v_imp = np.empty(nc)
+    f_req = np.zeros(nc)
+    for b in range(n_rec):
+        for i in range(n_s):
+            states[b, 0, i] = s0[b, i]
+        z[:] = 0.0
+        v_imp[:] = 0.0
+        level[:] = level0
+        for k in range(nt):
+            sk = states[b, k]
+            _matvec(out_map, sk, y)
+            if n_out > 2 * nc:
+                for j in range(nc):
+                    f_req[j] = y[2 * nc + j]
+            device_forces(
+                y[:nc], y[nc : 2 * nc], f_req, kind, lugre, has_lugre, bump, has_bump,
+                z, level, v_imp, dt, forces[b, k], commands[b, k], indents[b, k],
+            )  # fmt: skip
+            if k == nt - 1:
+                break
+            sn = states[b, k + 1]
+            if modal:
+                q = drive[b, k]
+                for p in range(pair_index.shape[0]):
+                    i = pair_index[p]
+                    u = sk[i]
+                    w = sk[i + 1]
+                    sn[i] = pair_coef[p, 0] * u + pair_coef[p, 1] * w + q[i]
+                    sn[i + 1] = pair_coef[p, 2] * u + pair_coef[p, 3] * w + q[i + 1]
+                for s in range(single_index.shape[0]):
+                    i = single_index[s]
+                    sn[i] = single_coef[s] * sk[i] + q[i]
+            else:
+                _matvec(ad, sk, sn)
+                for i in range(n_s):
+                    sn[i] += drive[b, k, i]
+            _add_matvec(gf, forces[b, k], sn)

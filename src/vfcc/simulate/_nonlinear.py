@@ -24,7 +24,8 @@ the trapezoidal rule on the exact states.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
+from typing import TypeVar
 
 import numpy as np
 import xarray as xr
@@ -43,14 +44,16 @@ from .discretize import DiscreteModel, discretize
 from .loads import Excitation
 from .modal import modal_form
 
+_P = TypeVar("_P", bound=Hashable)
+
 #: Default integration steps per hazard [s] (REFERENCE §12; justified by the dt-halving tests).
 DEFAULT_TIME_STEPS: dict[str, float] = {"seismic": 0.002, "blast": 0.0005, "wind": 0.002}
 
 _DEVICE_UNITS = {
-    "device_force": ("N", "device force (friction + bumper), positive opposes positive x_c, held over the step"),
+    "device_force": ("N", "friction + bumper force, positive opposes positive x_c; held over a step"),
     "command": ("N", "controller command F_act (eq. 36; F_cp for passive-on, 0 for passive-off)"),
     "bumper_indentation": ("m", "rubber bumper indentation x_r"),
-    "dissipated_energy": ("J", "work absorbed by the node's devices, cumulative (includes stored bristle/rubber energy)"),
+    "dissipated_energy": ("J", "cumulative work absorbed by the node's devices (incl. stored energy)"),
     "input_energy": ("J", "work of the external loads, relative coordinates, cumulative"),
     "kinetic_energy": ("J", "kinetic energy 1/2 v'Mv (relative coordinates)"),
     "strain_energy": ("J", "strain energy 1/2 x'Kx"),
@@ -188,9 +191,9 @@ def simulate_devices_numpy(
     return states, forces, commands, indents
 
 
-def _groups(items: Sequence[object | None]) -> list[tuple[object, np.ndarray]]:  # type: ignore[misc]
+def _groups(items: Sequence[_P | None]) -> list[tuple[_P, np.ndarray]]:
     """Nodes grouped by equal parameter objects (to apply the vectorised laws group by group)."""
-    groups: dict[object, list[int]] = {}
+    groups: dict[_P, list[int]] = {}
     for j, p in enumerate(items):
         if p is not None:
             groups.setdefault(p, []).append(j)
@@ -263,13 +266,15 @@ def simulate_with_devices(
     state_space = model.state_space()
     active = np.any(inputs != 0.0, axis=(0, 1))
     discrete = discretize(state_space, dt, active_inputs=active, include_devices=True)
-    n_rec, nt, _ = inputs.shape
+    n_rec = inputs.shape[0]
     n_s = 6 * model.n
     x0 = np.zeros((n_rec, n_s))
     if initial_state is not None:
         x_init = as_float_array("initial_state", initial_state)
         if x_init.shape not in ((n_s,), (n_rec, n_s)):
-            raise ShapeMismatchError("initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})")
+            raise ShapeMismatchError(
+                "initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})"
+            )
         x0[:] = x_init
     drive = np.ascontiguousarray(
         np.stack([_kernels.exogenous_drive(discrete.G0, discrete.G1, inputs[b]) for b in range(n_rec)])

@@ -8,7 +8,7 @@ in one batched call.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import xarray as xr
@@ -16,6 +16,10 @@ import xarray as xr
 from vfcc._validation import FloatArray, as_float_array, positive_float
 from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.structure.model import StateSpace, StructureModel
+
+if TYPE_CHECKING:
+    from vfcc.control.semiactive import Controller
+    from vfcc.devices.connectors import DeviceSet
 
 from . import _kernels
 from .discretize import DiscreteModel, discretize
@@ -219,8 +223,10 @@ def simulate(
     duration: float | None = None,
     initial_state: FloatArray | None = None,
     method: Method = "auto",
+    devices: DeviceSet | None = None,
+    controller: Controller | None = None,
 ) -> xr.Dataset:
-    """Time-history response of the linear structure–cladding model.
+    """Time-history response of the structure–cladding model, linear or with devices.
 
     Parameters
     ----------
@@ -236,6 +242,15 @@ def simulate(
     method:
         ``"auto"`` (default: the real modal form when it is well conditioned, else the dense kernel),
         ``"modal"``, ``"compiled"`` (dense numba kernel) or ``"numpy"`` (its plain-numpy twin).
+    devices:
+        Nonlinear devices at the connection nodes (:class:`vfcc.devices.connectors.DeviceSet`: LuGre
+        friction and rubber bumpers). When given, the run is nonlinear (:mod:`vfcc.simulate._nonlinear`)
+        and the Dataset also has ``device_force`` [N], ``command`` [N], ``bumper_indentation`` [m],
+        ``dissipated_energy`` per node [J] and the energy terms ``input_energy``, ``kinetic_energy``,
+        ``strain_energy``, ``viscous_energy`` [J].
+    controller:
+        How the friction devices are commanded (:class:`vfcc.control.semiactive.Controller`:
+        passive-on, passive-off or the clipped LQR of eq. 36); default passive-on. Needs ``devices``.
 
     Returns
     -------
@@ -245,6 +260,20 @@ def simulate(
         ``cladding_velocity`` [m/s], ``ground_acceleration`` [m/s2].
     """
     batch = [excitations] if isinstance(excitations, Excitation) else list(excitations)
+    if devices is not None:
+        from ._nonlinear import simulate_with_devices
+
+        return simulate_with_devices(
+            model,
+            batch,
+            devices=devices,
+            controller=controller,
+            duration=duration,
+            initial_state=initial_state,
+            method=method,
+        )
+    if controller is not None:
+        raise InvalidInputError("controller", controller.kind, "None unless devices are given")
     dt, inputs = _batch_inputs(model, batch, duration)
     state_space = model.state_space()
     active = np.any(inputs != 0.0, axis=(0, 1))
