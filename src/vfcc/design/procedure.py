@@ -41,7 +41,15 @@ from vfcc._validation import as_float_array, float_in_range, positive_array, pos
 from vfcc.errors import InvalidInputError, ShapeMismatchError
 
 from .blast import BlastNodeResponse, blast_node_response
-from .response import ReducedModel, SeismicResponse, WindResponse, seismic_response, wind_response
+from .response import (
+    ReducedModel,
+    SeismicResponse,
+    WindProjections,
+    WindResponse,
+    seismic_response,
+    wind_projections,
+    wind_response,
+)
 
 FloatArray = NDArray[np.float64]
 MILLI_G = 9.80665e-3  # [m/s2]
@@ -415,7 +423,13 @@ def _evaluate(
     winds: Sequence[WindEvent],
     quakes: Sequence[SeismicEvent],
     options: DesignOptions,
+    projections: Sequence[WindProjections] | None = None,
 ) -> _Point:
+    proj = (
+        projections
+        if projections is not None
+        else [wind_projections(model.alpha, e.load_cross_spectrum) for e in winds]
+    )
     w = tuple(
         wind_response(
             model,
@@ -425,8 +439,9 @@ def _evaluate(
             mean_loads=e.mean_loads,
             load_cross_spectrum=e.load_cross_spectrum,
             duration=e.duration,
+            projections=pr,
         )
-        for e in winds
+        for e, pr in zip(winds, proj, strict=True)
     )
     s = tuple(
         seismic_response(
@@ -512,11 +527,12 @@ def _sweep(
     options: DesignOptions,
 ) -> list[_Point]:
     out = []
+    proj = [wind_projections(model.alpha, e.load_cross_spectrum) for e in winds]
     for f in fs:
         xi = xi_scale * damping_ratio_eq29(
             f=float(f), mu=model.mu, gamma1=model.gamma1, gamma2=model.gamma2, gamma_m=model.gamma_m
         )
-        out.append(_evaluate(model, float(f), min(xi, 10.0), winds, quakes, options))
+        out.append(_evaluate(model, float(f), min(xi, 10.0), winds, quakes, options, proj))
     return out
 
 

@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from vfcc._validation import as_float_array, float_in_range, positive_array, positive_float
 from vfcc.errors import InvalidInputError, ShapeMismatchError
 
-from .transfer import TransferParameters, h_cs, h_ss, h_sw, wind_cladding_gains
+from .transfer import TransferParameters, h_cs, h_ss, h_sw
 
 if TYPE_CHECKING:
     from vfcc.structure import Cladding, ShearBuilding
@@ -283,6 +283,31 @@ def _check_f_xi(f: float, xi_c: float) -> None:
     float_in_range("xi_c", xi_c, 0.0, 10.0)
 
 
+@dataclass(frozen=True, eq=False)
+class WindProjections:
+    """f-independent projections of a load cross-spectrum S (nw, n, n) on the modal vector alpha.
+
+    s_pe = alpha^T S alpha (equivalent-load PSD), s_diag = S_ii, a_s = (alpha^T S)_i, s_a = (S alpha)_i.
+    """
+
+    s_pe: FloatArray
+    s_diag: FloatArray
+    a_s: NDArray[np.complex128]
+    s_a: NDArray[np.complex128]
+
+
+def wind_projections(alpha: ArrayLike, load_cross_spectrum: ArrayLike) -> WindProjections:
+    """Precompute :class:`WindProjections` (the costly, f-independent part of :func:`wind_response`)."""
+    a = as_float_array("alpha", alpha, ndim=1)
+    s = np.asarray(load_cross_spectrum)
+    return WindProjections(
+        s_pe=np.real(np.einsum("i,wij,j->w", a, s, a)),
+        s_diag=np.real(np.einsum("wii->wi", s)),
+        a_s=np.einsum("l,wli->wi", a, s).astype(np.complex128),
+        s_a=np.einsum("wil,l->wi", s, a).astype(np.complex128),
+    )
+
+
 def wind_response(
     model: ReducedModel,
     *,
@@ -292,6 +317,7 @@ def wind_response(
     mean_loads: ArrayLike,
     load_cross_spectrum: ArrayLike,
     duration: float = 3600.0,
+    projections: WindProjections | None = None,
 ) -> WindResponse:
     """Peak wind responses (drift, roof acceleration, cladding displacement) of the reduced model.
 
@@ -304,6 +330,8 @@ def wind_response(
     load_cross_spectrum: (nw, n, n) TWO-SIDED cross-spectral density of the fluctuating story loads
         [N^2 s/rad] at ``omega`` (variance = 2 ∫_0^∞ S dOmega).
     duration: averaging time T of Davenport's peak factor [s] (3600 s).
+    projections: :func:`wind_projections` of ``load_cross_spectrum`` (computed when not given; pass
+        it to reuse the f-independent part across a sweep).
     """
     _check_f_xi(f, xi_c)
     w = as_float_array("omega", omega, ndim=1)
@@ -320,7 +348,8 @@ def wind_response(
     params = model.transfer_parameters(f=f, xi_c=xi_c)
     lam = w / model.omega_s
     alpha = model.alpha
-    s_pe = np.real(np.einsum("i,wij,j->w", alpha, s, alpha))  # equivalent load PSD
+    proj = projections if projections is not None else wind_projections(alpha, s)
+    s_pe = proj.s_pe  # equivalent load PSD
     h2 = np.abs(h_sw(params, lam)) ** 2
     psd_q = h2 * s_pe / model.k_se**2
     m0, _m1, m2 = _moments(w, psd_q, 2.0)
@@ -332,8 +361,16 @@ def wind_response(
     a0, _, a2 = _moments(w, psd_a, 2.0)
     ga = davenport_peak_factor(m0=a0, m2=a2, duration=t)
     accel = PeakEstimate(0.0, math.sqrt(a0), ga, ga * math.sqrt(a0), math.sqrt(a2 / a0) if a0 else 0.0)
-    gains = wind_cladding_gains(params, lam, alpha=alpha) / model.k_se  # (nw, n, n) [m/N]
-    psd_c = np.real(np.einsum("wil,wlm,wim->wi", gains, s, np.conj(gains)))  # (nw, n)
+    # cladding: G = (I + c alpha alpha^T)/(mu D k_se), c = mu lam^2 H_sw (eq. 22, see
+    # wind_cladding_gains); diag(G S G^H) expanded so that the cost is O(n^2) per frequency
+    hs = h_sw(params, lam)
+    c = (model.mu * lam**2 * hs)[:, None]
+    den2 = np.abs(model.mu * (params.f**2 - lam**2 + 2j * params.xi_c * params.f * lam) * model.k_se) ** 2
+    psd_c = (
+        proj.s_diag
+        + np.real(c * alpha * proj.a_s + np.conj(c) * alpha * proj.s_a)
+        + np.abs(c) ** 2 * alpha**2 * s_pe[:, None]
+    ) / den2[:, None]
     k_ce = model.mu * f**2 * model.k_se  # eq. 28
     clad = []
     for i in range(n):

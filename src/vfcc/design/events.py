@@ -1,0 +1,128 @@
+"""Design events built from the hazard models of :mod:`vfcc.hazards`, and the paper's design setup.
+
+- :func:`wind_event`: mean loads and linearised load cross-spectrum of :mod:`vfcc.hazards.wind`.
+- :func:`seismic_event`: spectrum-compatible PSD of :mod:`vfcc.hazards.seismic`.
+- :func:`blast_event`: nodal triangular pulses of :mod:`vfcc.hazards.blast` (eq. 4).
+- :func:`paper_design`: the paper's §5.2 design of a preset building (``"sac9"``, ``"sac20"``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from vfcc._validation import positive_float
+
+from .procedure import (
+    BlastEvent,
+    Design,
+    DesignOptions,
+    Objectives,
+    SeismicEvent,
+    WindEvent,
+    motion_based_design,
+)
+from .response import ReducedModel, design_frequency_grid
+
+WIND_MAX_FREQUENCY = 2 * math.pi * 5.0  # [rad/s] cut-off of the wind spectra (5 Hz, REFERENCE §5)
+
+
+def wind_event(
+    model: ReducedModel,
+    *,
+    drag_coefficient: float,
+    site: Any = None,
+    name: str = "wind",
+    duration: float = 3600.0,
+    max_frequency: float = WIND_MAX_FREQUENCY,
+) -> WindEvent:
+    """A design wind for ``model`` from :mod:`vfcc.hazards.wind`.
+
+    Parameters
+    ----------
+    drag_coefficient: C_d [-] (1.4 / 1.3 in the paper).
+    site: a :class:`vfcc.hazards.wind.WindSite` (default: the paper's, 33 m/s 3-s gust converted to
+        an hourly mean by 1.52).
+    duration: Davenport averaging time [s]; max_frequency: spectrum cut-off [rad/s].
+
+    Heights are the floor elevations and areas the story panels' (L h_i), the hazards module's
+    convention.
+    """
+    from vfcc.hazards.wind import WindSite, mean_wind_loads, wind_load_cross_spectrum
+
+    site = WindSite() if site is None else site
+    cd = positive_float("drag_coefficient", drag_coefficient)
+    omega = design_frequency_grid(model.omega_s, max_frequency=max_frequency)
+    z, a = model.floor_elevations, model.panel_areas
+    return WindEvent(
+        name=name,
+        omega=omega,
+        mean_loads=mean_wind_loads(site, z, a, cd),
+        load_cross_spectrum=wind_load_cross_spectrum(site, z, a, cd, omega).astype(np.complex128),
+        duration=positive_float("duration", duration, unit="s"),
+    )
+
+
+def seismic_event(
+    *, spectrum: Any = None, name: str = "design spectrum", damping: float = 0.05, duration: float = 20.0,
+    p: float = 0.5, iterations: int = 5,
+) -> SeismicEvent:  # fmt: skip
+    """A design earthquake: the spectrum-compatible PSD of a design spectrum (paper §4.1, §5.2.1).
+
+    ``spectrum`` defaults to the paper's ASCE 7-16 spectrum (S_DS = 0.667 g, S_D1 = 0.267 g, T_L = 8 s
+    ASSUMED). The same duration T_s and probability p are used for the response peak factor.
+    """
+    from vfcc.hazards.seismic import PAPER_DESIGN_SPECTRUM, spectrum_compatible_psd
+
+    spec = PAPER_DESIGN_SPECTRUM if spectrum is None else spectrum
+    omega, psd = spectrum_compatible_psd(spec, damping=damping, duration=duration, p=p, iterations=iterations)
+    return SeismicEvent(name=name, omega=omega, psd=psd, duration=duration, p=p)
+
+
+def blast_event(model: ReducedModel, *, scenario: Any = "paper", name: str | None = None) -> BlastEvent:
+    """Nodal blast pulses (eq. 4) on the 2n cladding nodes of ``model`` from :mod:`vfcc.hazards.blast`.
+
+    ``scenario`` is a preset name (``"paper"``: back-calculated to the paper's numbers, REFERENCE §7;
+    ``"standard"``: Kingery–Bulmash) or a scenario object of that module. Node 2i (0-based) is the
+    bottom of panel i at the elevation of floor i−1 (ground for i = 0), node 2i+1 its top; each node's
+    tributary area is half its panel.
+    """
+    elevations = np.repeat(np.concatenate(([0.0], model.floor_elevations[:-1])), 2)
+    elevations[1::2] = model.floor_elevations
+    areas = np.repeat(model.panel_areas / 2.0, 2)
+    from vfcc.hazards.blast import blast_preset, nodal_blast_pulses
+
+    scen = blast_preset(scenario) if isinstance(scenario, str) else scenario
+    peaks, durations = nodal_blast_pulses(scen, elevations, areas)
+    label = name or (scenario if isinstance(scenario, str) else getattr(scen, "name", "blast"))
+    return BlastEvent(name=str(label), peak_forces=np.asarray(peaks), durations=np.asarray(durations))
+
+
+def paper_design(
+    preset: str, *, return_period: float = 50.0, options: DesignOptions | None = None,
+    blast_scenario: Any = "paper",
+) -> tuple[Design, Any]:  # fmt: skip
+    """The paper's §5.2 multi-hazard design of a preset building.
+
+    Objectives (PAPER §5.2.2): wind drift 0.4 %, wind acceleration eq. 27 with Q = ``return_period``
+    (erratum I-5: Q ≈ 100 reproduces the text's 22.8/27.3 mg), seismic drift 1 %, l_c and l_cr of
+    Table 2, x_r,max <= 0.8 l_r. Hazards: the paper's wind site and C_d, the ASCE 7-16 design spectrum,
+    the ``blast_scenario`` blast. Returns ``(design, preset)``; ``preset.paper`` holds Table 2.
+    """
+    from vfcc.structure import get_preset
+
+    pre = get_preset(preset)
+    model = ReducedModel.from_preset(preset)
+    paper = pre.paper
+    objectives = Objectives(l_c=paper.l_c, l_cr=paper.l_cr, return_period=return_period)
+    design = motion_based_design(
+        model,
+        objectives=objectives,
+        winds=[wind_event(model, drag_coefficient=paper.drag_coefficient)],
+        earthquakes=[seismic_event()],
+        blasts=[blast_event(model, scenario=blast_scenario)],
+        options=options,
+    )
+    return design, pre
