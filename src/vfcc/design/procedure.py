@@ -222,6 +222,8 @@ class DesignOptions:
     l_c_step: increment of l_c in design option 1 [m] (0.05); l_r_min: thinnest bumper in option 2 [m]
         (0.05); xi_scales: xi_c multipliers tried in option 3.
     seismic_peak: peak-factor route of :func:`vfcc.design.response.seismic_response`.
+    f_fixed: evaluate this tuning ratio only (verification mode: no sweep, no design options 1–3;
+        failures show as failed checks). None (default) runs the procedure.
     """
 
     f_min: float = 0.5
@@ -236,6 +238,7 @@ class DesignOptions:
     l_r_min: float = 0.05
     xi_scales: tuple[float, ...] = (1.25, 1.5, 2.0, 0.75)
     seismic_peak: Literal["moments", "oscillator"] = "moments"
+    f_fixed: float | None = None
 
     def __post_init__(self) -> None:
         f_min = positive_float("f_min", self.f_min)
@@ -252,6 +255,8 @@ class DesignOptions:
         positive_float("k_r_factor", self.k_r_factor)
         positive_float("l_c_step", self.l_c_step, unit="m")
         positive_float("l_r_min", self.l_r_min, unit="m")
+        if self.f_fixed is not None:
+            positive_float("f_fixed", self.f_fixed)
         for i, s in enumerate(self.xi_scales):
             positive_float(f"xi_scales[{i}]", s)
 
@@ -589,7 +594,10 @@ def motion_based_design(
         if objectives.wind_accel is not None
         else comfort_acceleration_limit(natural_frequency=f_s, return_period=objectives.return_period)
     )
-    fs = np.round(np.arange(opts.f_min, opts.f_max + 0.5 * opts.f_step, opts.f_step), 10)
+    if opts.f_fixed is not None:
+        fs = np.array([float(opts.f_fixed)])
+    else:
+        fs = np.round(np.arange(opts.f_min, opts.f_max + 0.5 * opts.f_step, opts.f_step), 10)
     trail: list[IterationStep] = []
     obj = objectives
     xi_scale = 1.0
@@ -625,8 +633,9 @@ def motion_based_design(
             "eq. 28/29 sweep with the prescribed spacings",
         )
     )
+    iterate = opts.f_fixed is None
     # design option 1: enlarge l_c (keep l_r, so l_cr grows)
-    while chosen is None and obj.l_c + opts.l_c_step <= obj.l_c_max + 1e-12:
+    while iterate and chosen is None and obj.l_c + opts.l_c_step <= obj.l_c_max + 1e-12:
         step += 1
         new_l_c = round(obj.l_c + opts.l_c_step, 10)
         obj = replace(obj, l_c=new_l_c, l_cr=round(new_l_c - objectives.l_r, 10))
@@ -645,7 +654,7 @@ def motion_based_design(
             )
         )
     # design option 2: enlarge l_cr at fixed l_c (thinner bumper)
-    while chosen is None and obj.l_r - opts.l_c_step >= opts.l_r_min - 1e-12:
+    while iterate and chosen is None and obj.l_r - opts.l_c_step >= opts.l_r_min - 1e-12:
         step += 1
         obj = replace(obj, l_cr=round(obj.l_cr + opts.l_c_step, 10))
         points, ok, chosen = run(obj, xi_scale)
@@ -663,7 +672,7 @@ def motion_based_design(
             )
         )
     # design option 3: re-scale the connection damping (k_ce is already swept through f)
-    for scale in opts.xi_scales:
+    for scale in opts.xi_scales if iterate else ():
         if chosen is not None:
             break
         step += 1
@@ -692,7 +701,11 @@ def motion_based_design(
             return max(c.value / c.limit for c in cs)
 
         chosen = int(np.argmin([worst(p) for p in points]))
-        notes.append("no tuning ratio met every wind/seismic objective; the least-violating f is reported")
+        notes.append(
+            "the fixed tuning ratio does not meet every wind/seismic objective"
+            if opts.f_fixed is not None
+            else "no tuning ratio met every wind/seismic objective; the least-violating f is reported"
+        )
     point = points[chosen]
     f, xi_c = point.f, point.xi_c
     k_ce = model.mu * f**2 * model.k_se  # eq. 28
