@@ -125,7 +125,7 @@ def _kb_eval(quantity: str, z: FloatArray) -> FloatArray:
             "scaled_distance",
             round(zb, 6),
             f"[{lo}, {hi}] m/kg^(1/3) for the Kingery-Bulmash {_KB_NAMES[quantity]} ({quantity})",
-            hint="change charge_mass or the distance; the polynomials are never extrapolated",
+            hint="Change charge_mass or the distance; the polynomials are never extrapolated",
         )
     z = np.clip(z, lo, hi)
     out = np.empty_like(z)
