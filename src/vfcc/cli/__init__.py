@@ -29,6 +29,7 @@ def _root() -> None:
 _COMMAND_MODULES: tuple[str, ...] = (
     "vfcc.cli.model",
     "vfcc.cli.hazard",
+    "vfcc.cli.simulate",
 )
 # --- end of command modules ---
 
