@@ -59,6 +59,12 @@ def test_read_legacy_header(tmp_path: Path) -> None:
     np.testing.assert_allclose(m.time[-1], 0.12)
 
 
+def test_read_header_with_dt_before_npts(tmp_path: Path) -> None:
+    text = NGA_TEXT.replace("NPTS=      7, DT=   .0100 SEC", "DT= .0100 SEC, NPTS= 7")
+    m = read_at2(_write(tmp_path, text))
+    assert m.dt == 0.01 and m.npts == 7
+
+
 def test_read_glued_fixed_width_numbers(tmp_path: Path) -> None:
     text = NGA_TEXT.replace("  .1000000E-01  -.2000000E-01", "  .1000000E-01-.2000000E-01")
     np.testing.assert_allclose(read_at2(_write(tmp_path, text)).acceleration, VALUES_G * 9.80665)

@@ -120,6 +120,7 @@ class GroundMotion:
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[EeDd][-+]?\d+)?"
 _NGA_HEADER = re.compile(rf"NPTS\s*=\s*(\d+)\s*,?\s*DT\s*=\s*({_NUMBER})", re.IGNORECASE)
+_NGA_HEADER_REVERSED = re.compile(rf"DT\s*=\s*({_NUMBER})\s*(?:SEC)?\s*,?\s*NPTS\s*=\s*(\d+)", re.IGNORECASE)
 _LEGACY_HEADER = re.compile(rf"^\s*(\d+)\s+({_NUMBER})\s+NPTS\s*,?\s*DT", re.IGNORECASE)
 _TOKEN = re.compile(_NUMBER)
 _UNITS = {
@@ -173,19 +174,25 @@ def read_at2(path: str | Path, *, name: str | None = None, source: MotionSource 
             label, f"an AT2 file has 4 header lines; found {len(lines)} lines", line=len(lines) or None
         )
     header4 = lines[3]
-    match = _NGA_HEADER.search(header4) or _LEGACY_HEADER.search(header4)
+    match = (
+        _NGA_HEADER.search(header4) or _LEGACY_HEADER.search(header4) or _NGA_HEADER_REVERSED.search(header4)
+    )
+    if match is not None and match.re is _NGA_HEADER_REVERSED:
+        npts_text, dt_text = match.group(2), match.group(1)
+    elif match is not None:
+        npts_text, dt_text = match.group(1), match.group(2)
     if match is None:
         raise RecordFormatError(
             label,
             f"no 'NPTS= n, DT= dt' (or legacy 'n dt NPTS, DT') on the 4th header line: {header4.strip()!r}",
             line=4,
         )
-    npts = int(match.group(1))
-    dt = _parse_float(match.group(2))
+    npts = int(npts_text)
+    dt = _parse_float(dt_text)
     if npts < 2:
         raise RecordFormatError(label, f"NPTS = {npts}; at least 2 samples are needed", line=4)
     if not (math.isfinite(dt) and dt > 0):
-        raise RecordFormatError(label, f"DT = {match.group(2)} s; it must be > 0", line=4)
+        raise RecordFormatError(label, f"DT = {dt_text} s; it must be > 0", line=4)
     units_match = re.search(r"UNITS\s+OF\s+(\S+)", lines[2], re.IGNORECASE)
     factor = G
     if units_match is not None:
