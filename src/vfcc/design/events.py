@@ -101,9 +101,12 @@ def blast_event(model: ReducedModel, *, scenario: Any = "paper", name: str | Non
 
 
 def paper_design(
-    preset: str, *, return_period: float = 50.0, options: DesignOptions | None = None,
+    preset: str,
+    *,
+    return_period: float = 50.0,
+    options: DesignOptions | None = None,
     blast_scenario: Any = "paper",
-) -> tuple[Design, Any]:  # fmt: skip
+) -> tuple[Design, Any]:
     """The paper's §5.2 multi-hazard design of a preset building.
 
     Objectives (PAPER §5.2.2): wind drift 0.4 %, wind acceleration eq. 27 with Q = ``return_period``
@@ -111,17 +114,58 @@ def paper_design(
     Table 2, x_r,max <= 0.8 l_r. Hazards: the paper's wind site and C_d, the ASCE 7-16 design spectrum,
     the ``blast_scenario`` blast. Returns ``(design, preset)``; ``preset.paper`` holds Table 2.
     """
-    from vfcc.structure import get_preset
+    from vfcc.structure import PRESET_NAMES
 
-    pre = get_preset(preset)
-    model = ReducedModel.from_preset(preset)
-    paper = pre.paper
-    objectives = Objectives(l_c=paper.l_c, l_cr=paper.l_cr, return_period=return_period)
+    if preset.lower() not in PRESET_NAMES:
+        from vfcc.errors import UnknownPresetError
+
+        raise UnknownPresetError("building preset", preset, tuple(PRESET_NAMES))
+    return building_design(
+        preset, return_period=return_period, options=options, blast_scenario=blast_scenario
+    )
+
+
+def building_design(
+    building: str,
+    *,
+    l_c: float | None = None,
+    l_cr: float | None = None,
+    drag_coefficient: float | None = None,
+    return_period: float = 50.0,
+    options: DesignOptions | None = None,
+    blast_scenario: Any = "paper",
+    site: Any = None,
+    spectrum: Any = None,
+) -> tuple[Design, Any]:
+    """MBD of a preset (``"sac9"``, ``"sac20"``) or of a building TOML file (:func:`vfcc.config.load_model`).
+
+    Presets default to the paper's l_c, l_cr and C_d (Table 2, §5.2.1). For a TOML building they
+    default to l_c = 0.45 m, l_cr = 0.30 m and C_d = 1.3 (ASSUMED; pass your own). Returns
+    ``(design, preset)`` with ``preset`` None for a file.
+    """
+    from vfcc.config import load_model
+    from vfcc.structure import PRESET_NAMES, get_preset
+
+    if building.lower() in PRESET_NAMES:
+        pre = get_preset(building.lower())
+        model = ReducedModel.from_preset(pre.name)
+        defaults = (pre.paper.l_c, pre.paper.l_cr, pre.paper.drag_coefficient)
+    else:
+        structure = load_model(building)
+        pre = None
+        model = ReducedModel.from_structure(structure.building, structure.cladding)
+        defaults = (0.45, 0.30, 1.3)  # ASSUMED for a user building
+    objectives = Objectives(
+        l_c=defaults[0] if l_c is None else l_c,
+        l_cr=defaults[1] if l_cr is None else l_cr,
+        return_period=return_period,
+    )
+    cd = defaults[2] if drag_coefficient is None else drag_coefficient
     design = motion_based_design(
         model,
         objectives=objectives,
-        winds=[wind_event(model, drag_coefficient=paper.drag_coefficient)],
-        earthquakes=[seismic_event()],
+        winds=[wind_event(model, drag_coefficient=cd, site=site)],
+        earthquakes=[seismic_event(spectrum=spectrum)],
         blasts=[blast_event(model, scenario=blast_scenario)],
         options=options,
     )
