@@ -30,6 +30,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "vfcc.cli.model",
     "vfcc.cli.hazard",
     "vfcc.cli.simulate",
+    "vfcc.cli.design",
 )
 # --- end of command modules ---
 
