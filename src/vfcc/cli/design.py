@@ -37,12 +37,19 @@ def _paper_values(preset: Any) -> dict[str, float]:
         "blast_xr_max": p.blast_xr_max,
         "H_r2": p.blast_H_r2,
         "wind_accel_limit": p.wind_accel_limit_text,
+        # §5.2.3 text; erratum I-8: the 20-story H_cb and H_r1 are ~10x too small as printed
+        "H_cb": _TEXT_H.get(preset.name, (float("nan"), float("nan")))[0],
+        "H_r1": _TEXT_H.get(preset.name, (float("nan"), float("nan")))[1],
     }
+
+
+_TEXT_H = {"sac9": (1.75, 0.1833), "sac20": (0.095, 0.0084)}
 
 
 _NOTES = (
     "F_cp is per connection (eq. 30 / 2, Table 2's convention, erratum I-4); eq. 30 as printed gives "
     "F_cp_eq30_per_floor.",
+    "H_cb, H_r1 'paper' values are the §5.2.3 text's; the 20-story ones are ~10x too small (I-8).",
     "Table 2's 'motion criteria' rows are the paper's predicted responses, not the allowables (I-5).",
     "k_r in N/m^2.65 (Table 2 prints 10^6 N/m, I-6); m_b in kg (Table 2 prints kg for 10^3 kg, I-1).",
     "Wind: 3-s gust converted to an hourly mean (1.52), Kaimal spectrum and Davenport coherence stand in "
