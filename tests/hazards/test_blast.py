@@ -177,8 +177,22 @@ def test_paper_preset_reproduces_design_node_force() -> None:
     peaks, t_p = nodal_blast_pulses(blast_preset("paper"), z, a)
     # REFERENCE §7: p̂ = 98.6 kPa on half the story-1 panel area (45.75 × 5.49 / 2 m²), t_p = 15 ms
     assert peaks[0] == pytest.approx(98.6e3 * 45.75 * 5.49 / 2)
-    np.testing.assert_allclose(peaks / a, 98.6e3)  # uniform over the height (documented)
-    np.testing.assert_allclose(t_p, 0.015)
+    assert t_p[0] == pytest.approx(0.015)
+    # higher nodes: the ground-node pair scaled by the Newmark + normal-reflection pressure ratio at the
+    # slant distance (closed form written here: P_so = 6784 W/R^3 + 93 sqrt(W/R^3) bar, W in t)
+    def newmark_reflected(r: np.ndarray) -> np.ndarray:
+        w = 0.2
+        p_so = (6784 * w / r**3 + 93 * np.sqrt(w / r**3)) * 1e5
+        p0 = 101.325e3
+        return 2 * p_so * (7 * p0 + 4 * p_so) / (7 * p0 + p_so)
+
+    r = np.hypot(25.0, z)
+    expected = 98.6e3 * newmark_reflected(r) / newmark_reflected(np.array([25.0]))
+    np.testing.assert_allclose(peaks / a, expected, rtol=2e-3)
+    assert np.all(np.diff(peaks / a) <= 0)  # the first floor is the most loaded
+    uniform = nodal_blast_pulses(blast_preset("paper").with_(height_variation="uniform"), z, a)
+    np.testing.assert_allclose(uniform[0] / a, 98.6e3)
+    np.testing.assert_allclose(uniform[1], 0.015)
 
 
 def test_standard_preset_uses_slant_distance() -> None:
@@ -200,9 +214,10 @@ def test_standard_preset_uses_slant_distance() -> None:
 def test_node_loads_sampling_and_impulse() -> None:
     z, a = _nodes()
     dt = 5e-4
-    loads = blast_node_loads(blast_preset("paper"), z, a, dt=dt, duration=0.05)
+    on_grid = blast_preset("paper").with_(height_variation="uniform")  # t_p = 15 ms at every node
+    loads = blast_node_loads(on_grid, z, a, dt=dt, duration=0.05)
     assert loads.shape == (101, 6)
-    peaks, t_p = nodal_blast_pulses(blast_preset("paper"), z, a)
+    peaks, t_p = nodal_blast_pulses(on_grid, z, a)
     np.testing.assert_allclose(loads[0], peaks)  # full peak at t = 0
     assert np.all(loads[30:] == 0.0)  # t_p = 15 ms = 30 dt
     # first-order-hold impulse equals the exact triangle impulse p̂ t_p / 2 (t_p on the grid)

@@ -484,7 +484,7 @@ BLAST_PRESETS: dict[str, BlastScenario] = {
         duration_model="kinney-graham",
         peak_pressure=98.6e3,
         positive_duration=0.015,
-        height_variation="uniform",
+        height_variation="slant",
         name="paper",
     ),
 }
@@ -493,12 +493,14 @@ BLAST_PRESETS: dict[str, BlastScenario] = {
 - ``"standard"``: W = 200 kg, R = 25 m, charge at ground; Kingery–Bulmash P_r and t_d at every node's
   slant distance (PUBLISHED model; at the ground node P_r = 140.2 kPa, t_d = 20.8 ms).
 - ``"paper"``: RECONSTRUCTED by back-calculation (REFERENCE §7): p̂ = 98.6 kPa peak reflected pressure
-  and t_p = 15 ms, which reproduce the paper's blast results (x_c,max = 0.63/0.66 m). The paper says
-  the values are "computed at each cladding node" but prints none; the back-calculated pair is applied
-  to EVERY node (``height_variation="uniform"``, ASSUMED). ``blast_preset("paper").with_(
-  height_variation="slant")`` scales them with the slant distance instead, by the Newmark pressure
-  ratio (98.6 kPa is closest to Newmark's 98.0 kPa at the ground node) and the Kinney–Graham
-  duration ratio.
+  and t_p = 15 ms at the ground node, which reproduce the paper's blast design values (x_c,max =
+  0.63/0.66 m). The paper says the values are "computed at each cladding node" and that the blast
+  load is highest at the first floor, so higher nodes get the pair scaled with their slant distance
+  (``height_variation="slant"``, ASSUMED) by the Newmark pressure ratio (98.6 kPa is closest to
+  Newmark's 98.0 kPa at the ground node) and the Kinney–Graham duration ratio. With this choice the
+  study's 20-story blast row reproduces Table 4 (ON acceleration +12 %, J2 92 % vs 94.8 %), while
+  ``blast_preset("paper").with_(height_variation="uniform")`` (the same pair on every node) loads
+  every floor like the first and overestimates the ON drift and acceleration by 2–3×.
 """
 
 
