@@ -31,6 +31,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "vfcc.cli.hazard",
     "vfcc.cli.simulate",
     "vfcc.cli.design",
+    "vfcc.cli.reproduce",
 )
 # --- end of command modules ---
 

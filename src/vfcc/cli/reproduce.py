@@ -1,0 +1,87 @@
+"""``vfcc reproduce``: the paper's whole study (Tables 1–5, Figures 2 and 5–9) with an HTML report."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Annotated, Literal
+
+import typer
+
+from ._common import user_errors
+
+BuildingChoice = Literal["sac9", "sac20", "both"]
+
+
+def reproduce_command(
+    out: Annotated[Path, typer.Option("--out", help="Output folder (created).")] = Path("vfcc-results"),
+    records: Annotated[
+        Path | None,
+        typer.Option(
+            "--records",
+            help="Folder of PEER .AT2 files (searched recursively), e.g. ../shared/ground-motions or your "
+            "PEER NGA-West2 downloads. Without it every earthquake is a seeded synthetic motion.",
+        ),
+    ] = None,
+    building: Annotated[str, typer.Option("--building", help="sac9, sac20 or both.")] = "both",
+    parameters: Annotated[
+        str, typer.Option("--parameters", help="Connection parameters: 'paper' (Table 2) or 'design'.")
+    ] = "paper",
+    scaling: Annotated[
+        str, typer.Option("--scaling", help="Record scale factors: 'paper' (Table 1) or 'design' (to the spectrum).")
+    ] = "paper",
+    wind_duration: Annotated[float, typer.Option("--wind-duration", help="Simulated wind [s].")] = 600.0,
+    record_duration: Annotated[
+        float | None, typer.Option("--record-duration", help="Truncate records to this length [s].")
+    ] = None,
+    no_histories: Annotated[bool, typer.Option("--no-histories", help="Do not write netCDF histories.")] = False,
+) -> None:
+    """Run the paper's study for the chosen buildings and write tables, figures and report.html."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from vfcc.study.paper_tables import HAZARDS
+    from vfcc.study.report import write_report
+    from vfcc.study.runner import StudyConfig, run_study
+
+    with user_errors():
+        if building not in ("sac9", "sac20", "both"):
+            from vfcc.errors import InvalidInputError
+
+            raise InvalidInputError("--building", building, "sac9, sac20 or both")
+        buildings = ("sac9", "sac20") if building == "both" else (building,)
+        config = StudyConfig(
+            buildings=buildings,
+            record_dir=records,
+            parameters=parameters,  # type: ignore[arg-type]
+            scaling=scaling,  # type: ignore[arg-type]
+            wind_duration=wind_duration,
+            record_duration=record_duration,
+            save_histories=not no_histories,
+        )
+        n_steps = 3 * len(HAZARDS) * len(buildings)  # Blast: UN, ON and the sensitivity runs
+        t0 = time.perf_counter()
+        with Progress(
+            TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+            TimeElapsedColumn(), transient=False,
+        ) as bar:  # fmt: skip
+            task = bar.add_task("simulating", total=n_steps)
+
+            def tick(label: str) -> None:
+                bar.update(task, advance=1, description=label)
+
+            result = run_study(config, progress=tick)
+            bar.update(task, completed=n_steps, description="writing report")
+            report = write_report(result, out)
+        elapsed = time.perf_counter() - t0
+    if records is None:
+        typer.echo(
+            "note: no --records folder given; EQ1–EQ6 used seeded synthetic spectrum-compatible motions. "
+            "Use --records ../shared/ground-motions (or a folder of PEER NGA-West2 AT2 files)."
+        )
+    typer.echo(f"simulations: {result.runtime:.1f} s; total with report: {elapsed:.1f} s")
+    typer.echo(f"report: {report}")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``reproduce`` command to ``app``."""
+    app.command("reproduce")(reproduce_command)

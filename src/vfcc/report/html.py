@@ -1,0 +1,104 @@
+"""A self-contained HTML report: sections of text, tables and figures (PNG embedded as base64)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+from matplotlib.figure import Figure
+
+_STYLE = """
+body { font-family: -apple-system, Segoe UI, Helvetica, Arial, sans-serif; max-width: 1100px;
+       margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }
+h1 { border-bottom: 2px solid #444; } h2 { border-bottom: 1px solid #bbb; margin-top: 2em; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.85em; }
+th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
+th { background: #f0f0f0; } td.text, th.text { text-align: left; }
+.bad { background: #fde2e2; } .good { background: #e3f4e3; }
+figure { margin: 1.5em 0; } figcaption { font-size: 0.9em; color: #444; }
+img { max-width: 100%; border: 1px solid #ddd; }
+.note { background: #fff8e1; border-left: 4px solid #f0b400; padding: 0.5em 1em; }
+code { background: #f4f4f4; padding: 0 3px; }
+"""
+
+
+def figure_png(fig: Figure, *, dpi: int = 110) -> bytes:
+    """Render a matplotlib figure to PNG bytes."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    return buf.getvalue()
+
+
+@dataclass
+class HtmlReport:
+    """Accumulates report blocks and renders one HTML file with everything embedded."""
+
+    title: str
+    blocks: list[str] = field(default_factory=list)
+
+    def heading(self, text: str, level: int = 2) -> None:
+        """Add a section heading."""
+        self.blocks.append(f"<h{level}>{html.escape(text)}</h{level}>")
+
+    def paragraph(self, text: str, *, note: bool = False) -> None:
+        """Add a paragraph (plain text, escaped)."""
+        cls = ' class="note"' if note else ""
+        self.blocks.append(f"<p{cls}>{html.escape(text)}</p>")
+
+    def bullets(self, items: Sequence[str]) -> None:
+        """Add a bulleted list (plain text, escaped)."""
+        inner = "".join(f"<li>{html.escape(i)}</li>" for i in items)
+        self.blocks.append(f"<ul>{inner}</ul>")
+
+    def table(self, df: pd.DataFrame, *, caption: str = "", digits: int = 4, highlight: str | None = None) -> None:
+        """Add a table; ``highlight`` names a boolean column whose False rows are shaded red."""
+        cols = [c for c in df.columns if c != highlight]
+        head = "".join(f"<th>{html.escape(str(c))}</th>" for c in cols)
+        rows = []
+        for _, row in df.iterrows():
+            cls = ""
+            if highlight is not None:
+                cls = ' class="good"' if bool(row[highlight]) else ' class="bad"'
+            cells = []
+            for c in cols:
+                v = row[c]
+                if isinstance(v, float):
+                    text = "" if v != v else f"{v:.{digits}g}"
+                    cells.append(f"<td>{text}</td>")
+                else:
+                    cells.append(f'<td class="text">{html.escape("" if v is None else str(v))}</td>')
+            rows.append(f"<tr{cls}>{''.join(cells)}</tr>")
+        cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
+        self.blocks.append(f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>")
+
+    def figure(self, png: bytes, caption: str) -> None:
+        """Embed a PNG figure with a caption."""
+        data = base64.b64encode(png).decode("ascii")
+        self.blocks.append(
+            f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+        )
+
+    def link(self, href: str, text: str) -> None:
+        """Add a paragraph with a link to a file written beside the report (relative path)."""
+        self.blocks.append(f'<p><a href="{html.escape(href)}">{html.escape(text)}</a></p>')
+
+    def render(self) -> str:
+        """The whole HTML document."""
+        body = "\n".join(self.blocks)
+        return (
+            "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+            f"<title>{html.escape(self.title)}</title><style>{_STYLE}</style></head>"
+            f"<body><h1>{html.escape(self.title)}</h1>\n{body}\n</body></html>\n"
+        )
+
+    def write(self, path: Path) -> Path:
+        """Write the report to ``path``."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(self.render(), encoding="utf-8")
+        return path

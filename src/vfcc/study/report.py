@@ -1,0 +1,370 @@
+"""Tables 1–5, Figures 2 and 5–9, netCDF histories and one self-contained HTML report of the study.
+
+Every computed cell sits beside the paper's value with the relative difference; the report lists the
+assumptions used, the errata that matter, which records were real, substitute or synthetic, the
+sensitivity of the modelling choices the paper does not state, and the runtime.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+from dataclasses import fields
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from vfcc import G, __version__
+from vfcc.report.html import HtmlReport, figure_png
+from vfcc.report.tables import relative_difference, write_table
+from vfcc.structure import get_preset
+
+from .paper_tables import CASES, paper_index, paper_response
+from .runner import StudyResult
+
+#: Errata of the paper (REFERENCE §11) that bear on the study's numbers.
+ERRATA = (
+    "I-1: Table 2's m_b is in 10^3 kg, not kg.",
+    "I-2: m_ce is the mean panel mass per story (the only reading that reproduces mu).",
+    "I-3: the 9-story m_se with k_se gives T1 = 2.279 s, not 2.27 s (the model matches T1..T3; "
+    "its k_se is 0.8 % above Table 2).",
+    "I-4: Table 2's F_cp is about half of eq. 30: it is used as the capacity of one connection (two per panel).",
+    "I-5: eq. 27 with Q = 50 does not give the text's 22.8/27.3 mg (Q ≈ 100 does); Table 2's "
+    "motion-criteria rows are predictions.",
+    "I-6: k_r is in N/m^2.65 (Table 2 prints 10^6 N/m).",
+    "I-7: UN connectors read as bearing 2335 kN/mm and tie-back 39 kN/mm (a parameter; see assumptions).",
+    "I-9: the blast closed forms' friction shift (eqs. 11–17) and eq. 36's missing sgn are corrected.",
+    "I-11: absolute floor acceleration under earthquakes includes a_g (eq. 40 omits it).",
+)  # fmt: skip
+
+QUANTITIES = (("drift", "drift_max [%]", 100.0), ("accel", "accel_max [g]", 1.0 / G), ("cladding", "l_c,max [m]", 1.0))
+
+
+def table1(result: StudyResult) -> pd.DataFrame:
+    """Records used for EQ1–EQ6 (Table 1) with the paper's and the used scale factors."""
+    rows = []
+    for building, suite in result.suites.items():
+        for e in suite.entries:
+            rows.append(
+                {
+                    "building": building,
+                    "hazard": e.earthquake.key,
+                    "earthquake": f"{e.earthquake.earthquake} {e.earthquake.year}",
+                    "station (paper)": e.earthquake.station,
+                    "source": e.source,
+                    "file": Path(e.motion.path).name if e.motion.path else "",
+                    "scale factor used": e.scale_factor,
+                    "paper": e.earthquake.scale_factors[building],
+                    "rel_diff": relative_difference(e.scale_factor, e.earthquake.scale_factors[building]),
+                    "design-spectrum SF": e.design_scale_factor,
+                    "PGA scaled [g]": e.motion.pga_g,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def table2(result: StudyResult) -> pd.DataFrame:
+    """Connection parameters used, the design procedure's, and Table 2's."""
+    rows = []
+    for building, conn in result.connections.items():
+        paper = get_preset(building).paper
+        d = result.designs.get(building)
+        items = [
+            ("f [-]", None, getattr(d, "f", None), paper.f),
+            ("xi_c [-]", None, getattr(d, "xi_c", None), paper.xi_c),
+            ("k_ce [kN/m]", conn.k_ce / 1e3, _scaled(d, "k_ce", 1e-3), paper.k_ce / 1e3),
+            ("F_cp per connection [kN]", conn.capacity / 1e3, _scaled(d, "F_cp", 1e-3), paper.F_cp / 1e3),
+            ("F_cp eq. 30 per floor [kN]", None, _scaled(d, "F_cp_eq30", 1e-3), None),
+            ("l_c [m]", conn.spacing, getattr(d, "l_c", None), paper.l_c),
+            ("l_cr [m]", conn.gap, getattr(d, "l_cr", None), paper.l_cr),
+            ("l_r [m]", conn.thickness, getattr(d, "l_r", None), paper.l_r),
+            ("k_r [1e6 N/m^2.65]", conn.bumper_stiffness / 1e6, _scaled(d, "k_r", 1e-6), paper.k_r / 1e6),
+        ]
+        for name, used, designed, ref in items:
+            rows.append(
+                {
+                    "building": building,
+                    "parameter": name,
+                    "used in simulations": _nan(used),
+                    "design procedure": _nan(designed),
+                    "paper Table 2": _nan(ref),
+                    "design rel_diff": relative_difference(designed, ref),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _scaled(obj: object, name: str, factor: float) -> float | None:
+    value = getattr(obj, name, None)
+    return None if value is None else float(value) * factor
+
+
+def tables34(result: StudyResult) -> dict[str, pd.DataFrame]:
+    """Tables 3 (sac9) and 4 (sac20): peak drift, acceleration and cladding displacement per case."""
+    out: dict[str, list[dict[str, object]]] = {}
+    for run in result.runs:
+        for case in CASES:
+            if case not in run.peaks:
+                continue
+            row: dict[str, object] = {"hazard": run.hazard, "case": case, "source": run.source}
+            for key, label, scale in QUANTITIES:
+                value = run.peaks[case][key] * scale
+                if key == "cladding" and case == "UN":
+                    value = float("nan")  # the paper gives l_c,max for ON and LQR only
+                ref = paper_response(run.building, run.hazard, case, key)
+                row[label] = value
+                row[f"{label} paper"] = ref if ref is not None else float("nan")
+                row[f"{label} rel_diff"] = relative_difference(value, ref)
+            out.setdefault(run.building, []).append(row)
+    return {b: pd.DataFrame(rows) for b, rows in out.items()}
+
+
+def table5(result: StudyResult) -> pd.DataFrame:
+    """Table 5: J1 (peak drift reduction) and J2 (peak acceleration reduction) vs UN [%]."""
+    rows = []
+    for run in result.runs:
+        un = run.peaks["UN"]
+        for case in ("ON", "LQR"):
+            if case not in run.peaks:
+                continue
+            p = run.peaks[case]
+            j1 = 100.0 * (un["drift"] - p["drift"]) / un["drift"]  # eq. 39
+            j2 = 100.0 * (un["accel"] - p["accel"]) / un["accel"]  # eq. 40
+            rows.append(
+                {
+                    "building": run.building,
+                    "hazard": run.hazard,
+                    "case": case,
+                    "source": run.source,
+                    "J1 [%]": j1,
+                    "J1 paper": _nan(paper_index(run.building, run.hazard, case, "J1")),
+                    "J1 diff [points]": j1 - _nan(paper_index(run.building, run.hazard, case, "J1")),
+                    "J2 [%]": j2,
+                    "J2 paper": _nan(paper_index(run.building, run.hazard, case, "J2")),
+                    "J2 diff [points]": j2 - _nan(paper_index(run.building, run.hazard, case, "J2")),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _nan(value: float | None) -> float:
+    return float("nan") if value is None else float(value)
+
+
+def findings(result: StudyResult) -> pd.DataFrame:
+    """The paper's qualitative findings, checked on the computed results."""
+    rows = []
+    for run in result.runs:
+        if run.hazard == "Blast":
+            continue
+        un, on, lqr = run.peaks["UN"], run.peaks["ON"], run.peaks["LQR"]
+        l_c = result.connections[run.building].spacing
+        checks = [
+            ("ON does not increase peak drift (J1 >= 0)", on["drift"] <= un["drift"] * (1 + 1e-9)),
+            ("LQR does not increase peak drift (J1 >= 0)", lqr["drift"] <= un["drift"] * (1 + 1e-9)),
+            ("ON does not increase peak acceleration (J2 >= 0)", on["accel"] <= un["accel"] * (1 + 1e-9)),
+            ("LQR does not increase peak acceleration (J2 >= 0)", lqr["accel"] <= un["accel"] * (1 + 1e-9)),
+            ("LQR beats ON for drift", lqr["drift"] <= on["drift"]),
+            (f"l_c,max below l_c = {l_c} m (ON, LQR)", max(on["cladding"], lqr["cladding"]) < l_c),
+        ]
+        for text, ok in checks:
+            rows.append({"building": run.building, "hazard": run.hazard, "finding": text, "holds": bool(ok)})
+    return pd.DataFrame(rows)
+
+
+# ------------------------------------------------------------------ figures
+def profile_figure(result: StudyResult, building: str, *, seismic: str = "EQ6") -> Figure:
+    """Figures 8/9: peak profiles — (a) acceleration under wind, (b) drift under EQ6, (c) acceleration
+    under blast — for UN, ON and LQR."""
+    fig = Figure(figsize=(11.0, 4.2), layout="constrained")
+    axes = fig.subplots(1, 3)
+    panels = (("Wind", "accel", "(a) wind: peak absolute acceleration [g]", 1.0 / G),
+              (seismic, "drift", f"(b) {seismic}: peak drift ratio [%]", 100.0),
+              ("Blast", "accel", "(c) blast: peak absolute acceleration [g]", 1.0 / G))  # fmt: skip
+    styles = {"UN": ("k", "-"), "ON": ("tab:blue", "--"), "LQR": ("tab:red", "-.")}
+    for ax, (hazard, key, title, scale) in zip(axes, panels, strict=True):
+        try:
+            run = result.run(building, hazard)
+        except KeyError:
+            ax.set_visible(False)
+            continue
+        for case, prof in run.profiles.items():
+            values = prof[key] * scale
+            levels = np.arange(1, values.size + 1)
+            color, ls = styles[case]
+            ax.plot(values, levels, color=color, ls=ls, marker="o", ms=3, label=case)
+        ax.set_title(f"{title}\n({run.source})", fontsize=9)
+        ax.set_ylabel("floor" if key == "accel" else "story")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="small")
+    fig.suptitle(f"{building}: peak response profiles (paper Figure {8 if building == 'sac9' else 9})")
+    return fig
+
+
+def _save(fig: Figure, path: Path) -> bytes:
+    png = figure_png(fig)
+    path.write_bytes(png)
+    return png
+
+
+def write_report(result: StudyResult, out_dir: Path) -> Path:
+    """Write every output of the study into ``out_dir``; returns the HTML report's path."""
+    out = Path(out_dir)
+    tables_dir, figures_dir, hist_dir = out / "tables", out / "figures", out / "histories"
+    for d in (tables_dir, figures_dir, hist_dir):
+        d.mkdir(parents=True, exist_ok=True)
+    cfg = result.config
+    rep = HtmlReport(title="vfcc — multi-hazard VFCC study (reproduction of the paper's Tables 1–5)")
+
+    # ---------------- summary
+    rep.heading("Summary")
+    sources = sorted({f"{r.building} {r.hazard}: {r.source}" for r in result.runs if r.hazard.startswith("EQ")})
+    n_syn = sum(1 for r in result.runs if r.source == "synthetic")
+    rep.paragraph(
+        f"vfcc {__version__}; buildings {', '.join(cfg.buildings)}; hazards {', '.join(cfg.hazards)}; "
+        f"connection parameters from {cfg.parameters!r}; record scaling {cfg.scaling!r}; "
+        f"record folder: {cfg.record_dir or 'none (synthetic spectrum-compatible motions)'}."
+    )
+    rep.paragraph(
+        f"Total runtime of the simulations: {result.runtime:.1f} s on {platform.machine()} with "
+        f"{os.cpu_count()} CPUs (Python {platform.python_version()})."
+    )
+    if n_syn:
+        rep.paragraph(
+            f"{n_syn} earthquake run(s) used seeded synthetic spectrum-compatible motions because no record "
+            "was found; their rows are marked 'synthetic' and are not comparable cell by cell with the "
+            "paper. Point --records at a folder of PEER AT2 files (e.g. ../shared/ground-motions) to use "
+            "real records.",
+            note=True,
+        )
+    rep.bullets(sources)
+
+    # ---------------- assumptions
+    rep.heading("Assumptions used (parameters the paper does not give)")
+    assumptions = [f"{f.name} = {getattr(cfg, f.name)!r}" for f in fields(cfg)
+                   if f.name not in ("case_options", "buildings", "hazards")]  # fmt: skip
+    assumptions += cfg.case_options.describe()
+    assumptions += [
+        "Cladding: lumped panel mass (m_c/2 per node), areal mass 344.4 kg/m² (paper panels), c_c0 = 0.",
+        "Story stiffness profiles RECONSTRUCTED to match T1..T3 and m_se (REFERENCE §1).",
+        "LuGre: σ0 = F_cp/1 mm, σ1 = 2·0.1·sqrt(σ0 m_b), σ2 = 0, F_s/F_c = 1.3, v_s = 5 mm/s (ASSUMED; "
+        "vfcc.devices.lugre).",
+        "Bumper: k_r,y = 10 × tangent stiffness at 0.8 l_r (ASSUMED; vfcc.devices.bumper).",
+        "Wind: Kaimal spectrum and Davenport coherence as stand-ins for Li et al. (2011); 3-s gust "
+        "converted to the hourly mean (factor 1.52, ASSUMED); see vfcc.hazards.wind.",
+        "Blast: the paper-calibrated preset (p̂ ≈ 98.6 kPa, t_p ≈ 15 ms, REFERENCE §7) unless configured.",
+    ]
+    rep.bullets(assumptions)
+    rep.heading("Errata of the paper that matter here")
+    rep.bullets(list(ERRATA))
+
+    # ---------------- tables
+    written: list[tuple[str, Path]] = []
+    if result.suites:
+        t1 = table1(result)
+        written += [("Table 1", p) for p in write_table(t1, tables_dir, "table1_records", title="Table 1: records")]
+        rep.heading("Table 1: ground motions")
+        rep.table(t1, caption="Scale factors used beside the paper's Table 1")
+    t2 = table2(result)
+    written += [("Table 2", p) for p in write_table(t2, tables_dir, "table2_connection", title="Table 2",
+                                                    percent_columns=("design rel_diff",))]  # fmt: skip
+    rep.heading("Table 2: connection parameters (used, designed, paper)")
+    rep.table(t2)
+    for building, df in tables34(result).items():
+        number = 3 if building == "sac9" else 4
+        stem = f"table{number}_{building}"
+        pct = [c for c in df.columns if c.endswith("rel_diff")]
+        written += [(f"Table {number}", p) for p in write_table(df, tables_dir, stem, percent_columns=pct,
+                                                                title=f"Table {number}: {building}")]  # fmt: skip
+        rep.heading(f"Table {number}: peak responses, {building}")
+        rep.table(df, caption="vfcc | paper | relative difference (vfcc/paper − 1)")
+    t5 = table5(result)
+    written += [("Table 5", p) for p in write_table(t5, tables_dir, "table5_indices", percent_columns=(),
+                                                    title="Table 5: J1, J2")]  # fmt: skip
+    rep.heading("Table 5: performance indices J1, J2")
+    rep.table(t5)
+    fnd = findings(result)
+    if not fnd.empty:
+        written += [("Findings", p) for p in write_table(fnd, tables_dir, "findings", percent_columns=())]
+        rep.heading("The paper's qualitative findings, checked")
+        failed = fnd[~fnd["holds"]]
+        if len(failed):
+            rep.paragraph(f"{len(failed)} of {len(fnd)} checks do not hold (red rows).", note=True)
+        rep.table(fnd, highlight="holds")
+    if result.sensitivity:
+        sens = pd.DataFrame(result.sensitivity)
+        written += [("Sensitivity", p) for p in write_table(sens, tables_dir, "blast_sensitivity", percent_columns=())]
+        rep.heading("Sensitivity of the blast results to unstated modelling choices")
+        rep.paragraph(
+            "Blast drift and UN blast acceleration depend on choices the paper does not state (bumper "
+            "unloading damping; how the conventional connector stiffness is split over nodes). Each row "
+            "re-runs one case with the alternative choice."
+        )
+        rep.table(sens)
+
+    # ---------------- figures
+    rep.heading("Figures")
+    figures = _figures(result)
+    for stem, (fig, caption) in figures.items():
+        png = _save(fig, figures_dir / f"{stem}.png")
+        rep.figure(png, caption)
+
+    # ---------------- histories
+    if cfg.save_histories:
+        for run in result.runs:
+            for case, ds in run.responses.items():
+                path = hist_dir / f"{run.building}_{run.hazard}_{case}.nc"
+                ds.attrs.update(hazard=run.hazard, case=case, source=run.source, note=run.note)
+                ds.to_netcdf(path)
+                written.append(("history", path))
+    rep.heading("Files")
+    for label, path in written:
+        if label != "history":
+            rep.link(os.path.relpath(path, out), f"{label}: {path.name}")
+    if cfg.save_histories:
+        rep.link("histories/", f"time histories (netCDF, decimated to {cfg.history_dt} s): histories/")
+    return rep.write(out / "report.html")
+
+
+def _figures(result: StudyResult) -> dict[str, tuple[Figure, str]]:
+    from vfcc.devices.figures import figure_2
+    from vfcc.devices.lugre import LuGreParameters
+
+    figs: dict[str, tuple[Figure, str]] = {}
+    first = next(iter(result.connections.values()))
+    m_b = get_preset(result.config.buildings[0]).paper.m_b
+    lugre = LuGreParameters.from_capacity(capacity=first.capacity, mass=m_b)
+    figs["figure2_lugre_loops"] = (figure_2(parameters=lugre), "Figure 2: LuGre VFCC loops (13 mm, 0.05 Hz)")
+    if result.suites:
+        from vfcc.hazards.figures import plot_scaled_spectra
+
+        for building, suite in result.suites.items():
+            figs[f"figure5_spectra_{building}"] = (
+                plot_scaled_spectra(suite, title=f"{building}: scaled spectra (T1 = {suite.period:.2f} s)"),
+                f"Figure 5: scaled 5 % spectra of the motions used, {building}",
+            )
+    from vfcc.design.events import paper_design
+    from vfcc.design.figures import design_figure
+
+    for building in result.config.buildings:
+        design = result.designs.get(building)
+        if design is None:
+            design, _ = paper_design(building)
+        number = 6 if building == "sac9" else 7
+        figs[f"figure{number}_design_{building}"] = (
+            design_figure(design, paper_f=get_preset(building).paper.f),  # type: ignore[arg-type]
+            f"Figure {number}: predicted peak responses against f, {building}",
+        )
+    for building in result.config.buildings:
+        number = 8 if building == "sac9" else 9
+        figs[f"figure{number}_profiles_{building}"] = (
+            profile_figure(result, building),
+            f"Figure {number}: peak response profiles, {building}",
+        )
+    return figs

@@ -1,0 +1,384 @@
+"""The paper's numerical verification (§5.3): both buildings × {wind, blast, EQ1–EQ6} × {UN, ON, LQR}.
+
+:func:`run_study` simulates every combination (no LQR under blast, as in the paper), collects the peak
+responses of Tables 3–4 and the indices J1, J2 of Table 5, the peak profiles of Figures 8–9, and
+(optionally) decimated time histories. Reporting lives in :mod:`vfcc.study.report`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import xarray as xr
+
+from vfcc._validation import positive_float
+from vfcc.errors import InvalidInputError, UnknownPresetError
+from vfcc.hazards.blast import BlastScenario, blast_node_loads, blast_preset
+from vfcc.hazards.suite import MotionSuite, paper_suite
+from vfcc.hazards.wind import WindSite, wind_load_components
+from vfcc.simulate import Excitation, simulate
+from vfcc.simulate._nonlinear import DEFAULT_TIME_STEPS
+from vfcc.structure import PRESET_NAMES, StructureModel, get_preset
+
+from .cases import CASE_NAMES, CaseBuilder, CaseOptions, ConnectionParameters
+from .paper_tables import HAZARDS
+
+Parameters = Literal["paper", "design"]
+Scaling = Literal["paper", "design"]
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """What to run, and every modelling choice the paper does not state (reported).
+
+    Attributes
+    ----------
+    buildings:
+        Presets to run (``"sac9"``, ``"sac20"``).
+    hazards:
+        Subset of ``Wind``, ``Blast``, ``EQ1`` … ``EQ6``.
+    record_dir:
+        Folder of PEER AT2 files (the paper's records or substitutes); None → synthetic motions only.
+    scaling:
+        ``"paper"``: Table 1 factors for the paper's own records (substitutes and synthetic motions are
+        scaled to the design spectrum at T1); ``"design"``: every motion scaled to the design spectrum.
+    parameters:
+        ``"paper"``: connection parameters of Table 2 (reproduction); ``"design"``: from the design
+        procedure (:func:`vfcc.design.events.paper_design`).
+    seismic_dt, blast_dt, wind_dt:
+        Integration steps [s] (defaults justified by dt-halving tests of the devices module).
+    record_duration:
+        Truncate records (and synthetic motions) to this length [s]; None = whole record.
+    synthetic_duration:
+        Length of synthetic motions [s] (ASSUMED 40 s).
+    wind_duration:
+        Simulated wind [s] (ASSUMED 600 s; the comfort criterion is for 1 h, REFERENCE §4).
+    wind_seed, synthetic_seed:
+        Seeds of the wind field and of the synthetic motions.
+    wind_site:
+        Wind parameters (REFERENCE §5).
+    blast:
+        Blast scenario name (``"paper"``, ``"standard"``) or a :class:`BlastScenario`.
+    blast_duration:
+        Simulated time after the blast [s] (ASSUMED 8 s: several T1 of sac9, the drift peak is inside).
+    case_options:
+        UN connector split, bumper model, LQR weight scale (:class:`CaseOptions`).
+    save_histories:
+        Keep decimated time histories (netCDF) in the result.
+    history_dt:
+        Sampling of the saved histories [s].
+    sensitivity:
+        Also run the blast with the other bumper-unloading and UN-split choices (REFERENCE §12).
+    """
+
+    buildings: tuple[str, ...] = PRESET_NAMES
+    hazards: tuple[str, ...] = HAZARDS
+    record_dir: Path | None = None
+    scaling: Scaling = "paper"
+    parameters: Parameters = "paper"
+    seismic_dt: float = DEFAULT_TIME_STEPS["seismic"]
+    blast_dt: float = DEFAULT_TIME_STEPS["blast"]
+    wind_dt: float = DEFAULT_TIME_STEPS["wind"]
+    record_duration: float | None = None
+    synthetic_duration: float = 40.0
+    wind_duration: float = 600.0
+    wind_seed: int = 1
+    synthetic_seed: int = 2020
+    wind_site: WindSite = field(default_factory=WindSite)
+    blast: str | BlastScenario = "paper"
+    blast_duration: float = 8.0
+    case_options: CaseOptions = field(default_factory=CaseOptions)
+    save_histories: bool = True
+    history_dt: float = 0.02
+    sensitivity: bool = True
+
+    def __post_init__(self) -> None:
+        for b in self.buildings:
+            if b not in PRESET_NAMES:
+                raise UnknownPresetError("building preset", b, PRESET_NAMES)
+        if not self.buildings:
+            raise InvalidInputError("buildings", [], f"one or more of {', '.join(PRESET_NAMES)}")
+        for h in self.hazards:
+            if h not in HAZARDS:
+                raise UnknownPresetError("hazard", h, HAZARDS)
+        if self.scaling not in ("paper", "design"):
+            raise InvalidInputError("scaling", self.scaling, "'paper' or 'design'")
+        if self.parameters not in ("paper", "design"):
+            raise InvalidInputError("parameters", self.parameters, "'paper' or 'design'")
+        for name in ("seismic_dt", "blast_dt", "wind_dt", "synthetic_duration", "wind_duration",
+                     "blast_duration", "history_dt"):  # fmt: skip
+            positive_float(name, getattr(self, name), unit="s")
+        if self.record_duration is not None:
+            positive_float("record_duration", self.record_duration, unit="s")
+        if self.record_dir is not None and not Path(self.record_dir).is_dir():
+            raise InvalidInputError("record_dir", str(self.record_dir), "an existing folder of PEER .AT2 files")
+
+    def blast_scenario(self) -> BlastScenario:
+        """The blast scenario object."""
+        return blast_preset(self.blast) if isinstance(self.blast, str) else self.blast
+
+
+@dataclass(frozen=True, eq=False)
+class HazardRun:
+    """One hazard on one building: the excitation and the responses of each case."""
+
+    building: str
+    hazard: str
+    excitation_name: str
+    source: str  # "wind", "blast", "record", "substitute", "synthetic"
+    note: str
+    scale_factor: float | None
+    responses: dict[str, xr.Dataset]  # case -> Dataset (record dim of length 1), possibly decimated
+    peaks: dict[str, dict[str, float]]  # case -> {drift, accel, cladding, bumper}
+    profiles: dict[str, dict[str, np.ndarray]]  # case -> {drift (story), accel (floor)}
+    runtime: float  # [s]
+
+
+@dataclass(frozen=True, eq=False)
+class StudyResult:
+    """Everything the study computed (see :mod:`vfcc.study.report` for tables, figures and HTML)."""
+
+    config: StudyConfig
+    runs: tuple[HazardRun, ...]
+    suites: dict[str, MotionSuite]
+    connections: dict[str, ConnectionParameters]
+    designs: dict[str, object]
+    sensitivity: list[dict[str, object]]
+    runtime: float  # [s]
+
+    def run(self, building: str, hazard: str) -> HazardRun:
+        """The run of ``hazard`` on ``building``."""
+        for r in self.runs:
+            if r.building == building and r.hazard == hazard:
+                return r
+        raise KeyError((building, hazard))
+
+
+def _peaks(ds: xr.Dataset) -> dict[str, float]:
+    out = {
+        "drift": float(np.abs(ds["drift_ratio"].values).max()),
+        "accel": float(np.abs(ds["floor_acceleration"].values).max()),
+        "cladding": float(np.abs(ds["cladding_displacement"].values).max()),
+    }
+    if "bumper_indentation" in ds:
+        out["bumper"] = float(np.abs(ds["bumper_indentation"].values).max())
+    return out
+
+
+def _profiles(ds: xr.Dataset) -> dict[str, np.ndarray]:
+    return {
+        "drift": np.abs(ds["drift_ratio"].values[0]).max(axis=0),
+        "accel": np.abs(ds["floor_acceleration"].values[0]).max(axis=0),
+        "cladding": np.abs(ds["cladding_displacement"].values[0]).max(axis=0),
+    }
+
+
+def _decimate(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
+    step = max(1, round(history_dt / float(ds.attrs.get("dt", history_dt))))
+    keep = [
+        v
+        for v in ("floor_displacement", "drift_ratio", "floor_acceleration", "cladding_displacement",
+                  "cladding_velocity", "ground_acceleration", "device_force", "command", "bumper_indentation")
+        if v in ds
+    ]  # fmt: skip
+    small = ds[keep].isel(time=slice(None, None, step)).astype("float32")
+    small.attrs.update(ds.attrs)
+    small.attrs["decimation"] = f"every {step} steps of the integration step"
+    return small
+
+
+def _seismic_excitation(motion_acc: np.ndarray, motion_dt: float, dt: float, duration: float | None,
+                        name: str, source: str) -> Excitation:  # fmt: skip
+    t_rec = np.arange(motion_acc.size) * motion_dt
+    end = t_rec[-1] if duration is None else min(t_rec[-1], duration)
+    t = np.arange(0.0, end + 1e-12, dt)
+    return Excitation(dt=dt, ground_acceleration=np.interp(t, t_rec, motion_acc), name=name, source=source)
+
+
+def _wind_excitation(model: StructureModel, cfg: StudyConfig, drag: float) -> tuple[Excitation, np.ndarray]:
+    loads = wind_load_components(
+        cfg.wind_site,
+        model.building.floor_elevations,
+        model.cladding.panel_areas,
+        drag,
+        duration=cfg.wind_duration,
+        dt=cfg.wind_dt,
+        seed=cfg.wind_seed,
+    )
+    exc = Excitation(dt=cfg.wind_dt, floor_loads=loads.total, name=f"wind seed={cfg.wind_seed}", source="wind")
+    return exc, loads.mean
+
+
+def _static_state(model: StructureModel, mean_loads: np.ndarray) -> np.ndarray:
+    """Static equilibrium under the mean wind (avoids a spurious step response at t = 0)."""
+    x = np.linalg.solve(model.K, model.E_w @ mean_loads)
+    return np.concatenate([x, np.zeros_like(x)])
+
+
+def _connection_parameters(
+    building: str, cfg: StudyConfig, designs: dict[str, object]
+) -> ConnectionParameters:
+    """Table 2's parameters or the design procedure's; the design is always run (Table 2, Figs. 6–7)."""
+    from vfcc.design.events import paper_design
+
+    preset = get_preset(building)
+    d, _ = paper_design(building)
+    designs[building] = d
+    if cfg.parameters == "paper":
+        return ConnectionParameters.from_paper(preset)
+    return ConnectionParameters(
+        k_ce=float(d.k_ce),
+        capacity=float(d.F_cp),
+        spacing=float(d.l_c),
+        gap=float(d.l_cr),
+        thickness=float(d.l_r),
+        bumper_stiffness=float(d.k_r),
+        source="design procedure (eqs. 28–30, bumper sizing)",
+    )
+
+
+ProgressCallback = Callable[[str], None]
+
+
+def run_study(config: StudyConfig | None = None, *, progress: ProgressCallback | None = None) -> StudyResult:
+    """Run the paper's study; ``progress`` is called with a short label after each simulation."""
+    cfg = config or StudyConfig()
+    t_start = time.perf_counter()
+    runs: list[HazardRun] = []
+    suites: dict[str, MotionSuite] = {}
+    connections: dict[str, ConnectionParameters] = {}
+    designs: dict[str, object] = {}
+    sensitivity: list[dict[str, object]] = []
+    tick = progress or (lambda label: None)
+    for building in cfg.buildings:
+        preset = get_preset(building)
+        connections[building] = conn = _connection_parameters(building, cfg, designs)
+        builder = CaseBuilder(preset, conn, cfg.case_options)
+        if any(h.startswith("EQ") for h in cfg.hazards):
+            suites[building] = paper_suite(
+                building,
+                record_dir=cfg.record_dir,
+                scaling=cfg.scaling,
+                seed=cfg.synthetic_seed,
+                synthetic_duration=cfg.synthetic_duration,
+            )
+        for hazard in cfg.hazards:
+            t0 = time.perf_counter()
+            cases: Sequence[str] = CASE_NAMES if hazard != "Blast" else ("UN", "ON")
+            initial: dict[str, np.ndarray | None] = {c: None for c in cases}
+            scale: float | None = None
+            if hazard == "Wind":
+                exc, mean = _wind_excitation(builder.vfcc_model, cfg, preset.paper.drag_coefficient)
+                for c in cases:
+                    initial[c] = _static_state(builder.setup(c).model, mean)
+                source, note = "wind", (
+                    f"Deodatis simulation, {cfg.wind_duration:g} s, seed {cfg.wind_seed}; starts from the "
+                    "static equilibrium under the mean wind"
+                )
+            elif hazard == "Blast":
+                scenario = cfg.blast_scenario()
+                loads = blast_node_loads(
+                    scenario,
+                    builder.vfcc_model.node_elevations,
+                    builder.vfcc_model.node_areas,
+                    dt=cfg.blast_dt,
+                    duration=cfg.blast_duration,
+                )
+                exc = Excitation(dt=cfg.blast_dt, node_loads=loads, name=f"blast {scenario.name}", source="blast")
+                source = "blast"
+                note = (f"{scenario.charge_mass:g} kg TNT at {scenario.standoff:g} m, preset '{scenario.name}', "
+                        f"peak node load {loads[0].max() / 1e3:.1f} kN")  # fmt: skip
+            else:
+                entry = suites[building][hazard]
+                exc = _seismic_excitation(
+                    entry.motion.acceleration, entry.motion.dt, cfg.seismic_dt, cfg.record_duration,
+                    entry.motion.name, entry.source,
+                )  # fmt: skip
+                source, note, scale = entry.source, entry.note, entry.scale_factor
+            responses: dict[str, xr.Dataset] = {}
+            peaks: dict[str, dict[str, float]] = {}
+            profiles: dict[str, dict[str, np.ndarray]] = {}
+            for c in cases:
+                setup = builder.setup(c)
+                ds = simulate(
+                    setup.model,
+                    exc,
+                    initial_state=initial[c],
+                    devices=setup.devices,
+                    controller=setup.controller,
+                )
+                peaks[c] = _peaks(ds)
+                profiles[c] = _profiles(ds)
+                if cfg.save_histories:
+                    responses[c] = _decimate(ds, cfg.history_dt)
+                tick(f"{building} {hazard} {c}")
+            if hazard == "Blast" and cfg.sensitivity:
+                sensitivity.extend(_blast_sensitivity(builder, exc, peaks, building))
+                tick(f"{building} Blast sensitivity")
+            runs.append(
+                HazardRun(
+                    building=building,
+                    hazard=hazard,
+                    excitation_name=exc.name,
+                    source=source,
+                    note=note,
+                    scale_factor=scale,
+                    responses=responses,
+                    peaks=peaks,
+                    profiles=profiles,
+                    runtime=time.perf_counter() - t0,
+                )
+            )
+    return StudyResult(
+        config=cfg,
+        runs=tuple(runs),
+        suites=suites,
+        connections=connections,
+        designs=designs,
+        sensitivity=sensitivity,
+        runtime=time.perf_counter() - t_start,
+    )
+
+
+def _blast_sensitivity(
+    builder: CaseBuilder, exc: Excitation, base: dict[str, dict[str, float]], building: str
+) -> list[dict[str, object]]:
+    """Blast peaks under the alternative choices of REFERENCE §12 (bumper unloading, UN split)."""
+    rows: list[dict[str, object]] = []
+    o = builder.options
+    for label, case, changes in (
+        ("bumper unloading", "ON", {"bumper_unloading": "elastic" if o.bumper_unloading == "damped" else "damped"}),
+        ("UN connector split", "UN",
+         {"conventional_split": "uniform" if o.conventional_split == "by_type" else "by_type"}),
+    ):  # fmt: skip
+        alt = builder.with_options(**changes)
+        setup = alt.setup(case)
+        ds = simulate(setup.model, exc, devices=setup.devices, controller=setup.controller)
+        p = _peaks(ds)
+        (key, value), = changes.items()
+        rows.append(
+            {
+                "building": building,
+                "case": case,
+                "choice": label,
+                "default": str(getattr(o, key)),
+                "alternative": str(value),
+                "drift_default": base[case]["drift"],
+                "drift_alternative": p["drift"],
+                "accel_default": base[case]["accel"],
+                "accel_alternative": p["accel"],
+                "cladding_default": base[case]["cladding"],
+                "cladding_alternative": p["cladding"],
+            }
+        )
+    return rows
+
+
+def with_config(config: StudyConfig, **changes: object) -> StudyConfig:
+    """A copy of ``config`` with some fields changed (validated)."""
+    return replace(config, **changes)  # type: ignore[arg-type]
