@@ -1,0 +1,48 @@
+"""``vfcc sweep``: run a parameter sweep from a TOML file on dask (local cluster or a scheduler address)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ._common import user_errors
+
+
+def sweep_command(
+    config: Annotated[Path, typer.Argument(help="Sweep configuration (TOML); see examples/sweep_small.toml.")],
+    out: Annotated[Path, typer.Option("--out", help="Result folder (rerun the same command to resume).")],
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", help="Address (tcp://host:port) or scheduler file of an existing dask cluster."),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", min=1, help="Worker processes of the local cluster (default: CPU count)."),
+    ] = None,
+    progress: Annotated[bool, typer.Option("--progress/--no-progress", help="Show a progress bar.")] = True,
+) -> None:
+    """Run (or resume) a parameter sweep; writes Parquet shards, summary.csv and figures to --out."""
+    from vfcc.study.sweep import run_sweep
+    from vfcc.study.sweep.progress import rich_progress
+
+    with user_errors():
+        if progress:
+            with rich_progress(f"sweep {config.name}") as callback:
+                result = run_sweep(config, out, scheduler=scheduler, workers=workers, progress=callback)
+        else:
+            result = run_sweep(config, out, scheduler=scheduler, workers=workers)
+    typer.echo(
+        f"{result.n_cases} cases in {result.n_batches} batches: {len(result.computed_batches)} computed, "
+        f"{len(result.skipped_batches)} already on disk; {result.elapsed:.1f} s"
+    )
+    if result.summary_csv is not None:
+        typer.echo(f"summary: {result.summary_csv}")
+    for fig in result.figures:
+        typer.echo(f"figure: {fig}")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``sweep`` command to ``app``."""
+    app.command("sweep")(sweep_command)

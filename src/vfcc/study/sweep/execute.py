@@ -1,0 +1,238 @@
+"""Run a sweep on dask.distributed: a LocalCluster by default, or any scheduler by address.
+
+- Without ``scheduler`` a :class:`distributed.LocalCluster` is started with worker *processes*, one
+  thread each (the kernels are compiled numba loops; threads would only contend for the GIL-free
+  cores anyway), ``workers`` of them (default: the number of CPUs).
+- With ``scheduler="tcp://host:port"`` (or a scheduler file path) the existing cluster is used. Its
+  workers must import the same ``vfcc`` and see the output folder and the record files (a shared
+  filesystem): workers write their own shards.
+- Tasks are batches of cases (``batch_size``), never single simulations. Before the sweep every
+  connected worker warms the compiled kernels (``client.run``) and builds the models and LQR gains.
+- Batches already on disk are not submitted again; a batch whose worker dies is retried on another
+  one (the scheduler reschedules it; ``retries`` covers exceptions such as a lost connection), and a
+  retried batch finds its shard if the dead worker had already written it.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+import uuid
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from vfcc.errors import ConfigError
+
+from .config import SweepConfig, load_sweep_config, parse_sweep_config
+from .plan import Batch, SweepPlan, plan_sweep
+from .progress import ProgressCallback, ProgressTracker
+from .shards import finished, prepare_out_dir, remove_stale_temporaries, shard_path, write_shard
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What a sweep run did.
+
+    ``computed_batches`` were simulated in this run, ``skipped_batches`` were already on disk;
+    ``elapsed`` [s] is the wall time of this run; ``summary_csv`` and ``figures`` were built from the
+    shards on disk.
+    """
+
+    out_dir: Path
+    n_cases: int
+    n_batches: int
+    computed_batches: tuple[int, ...]
+    skipped_batches: tuple[int, ...]
+    elapsed: float
+    summary_csv: Path | None
+    figures: tuple[Path, ...]
+    fingerprint: str
+
+
+def run_batch(batch: Batch, *, config: SweepConfig, out_dir: str) -> dict[str, Any]:
+    """The dask task: simulate one batch and write its shard (skip it when the shard exists)."""
+    from .runner import run_cases
+
+    if shard_path(out_dir, batch).is_file():
+        return {"batch": batch.index, "cases": len(batch), "computed": False}
+    t0 = time.perf_counter()
+    table, histories = run_cases(config, batch.cases, histories=config.histories)
+    table["batch"] = batch.index
+    table["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    table["batch_seconds"] = time.perf_counter() - t0
+    write_shard(out_dir, batch, table, histories)
+    return {"batch": batch.index, "cases": len(batch), "computed": True, "seconds": time.perf_counter() - t0}
+
+
+def _warm_worker(config: SweepConfig, cases: Sequence[Any]) -> list[str]:
+    from .runner import warm_up
+
+    return warm_up(config, cases)
+
+
+def _as_config(config_or_path: SweepConfig | dict[str, Any] | str | Path) -> tuple[SweepConfig, str]:
+    if isinstance(config_or_path, SweepConfig):
+        return config_or_path, "sweep config"
+    if isinstance(config_or_path, dict):
+        return parse_sweep_config(config_or_path), "sweep config"
+    return load_sweep_config(config_or_path), str(config_or_path)
+
+
+def _client(scheduler: str | None, workers: int | None) -> Any:
+    """A distributed Client (with the LocalCluster it owns, if any) as a context-managed pair."""
+    from contextlib import ExitStack
+
+    from distributed import Client, LocalCluster
+
+    stack = ExitStack()
+    if scheduler is None:
+        n = workers if workers is not None else (os.cpu_count() or 1)
+        if n < 1:
+            raise ConfigError("--workers", f"{n} is invalid; valid: >= 1")
+        cluster = stack.enter_context(
+            LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                worker_dashboard_address=None,
+                silence_logs=40,
+            )
+        )
+        client = stack.enter_context(Client(cluster))
+    else:
+        if workers is not None:
+            raise ConfigError("--workers", "give --workers only without --scheduler (the cluster has its own)")
+        if Path(scheduler).is_file():
+            client = stack.enter_context(Client(scheduler_file=scheduler, timeout="30s"))
+        else:
+            client = stack.enter_context(Client(scheduler, timeout="30s"))
+        client.wait_for_workers(1, timeout=60)
+    return stack, client
+
+
+def execute_plan(
+    plan: SweepPlan,
+    out_dir: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    retries: int = 3,
+    progress: ProgressCallback | None = None,
+) -> tuple[list[int], list[int]]:
+    """Submit the unfinished batches of ``plan``; returns (computed, skipped) batch indices."""
+    from distributed import as_completed
+
+    out = str(Path(out_dir).resolve())
+    done = finished(out, plan.batches)
+    pending = [b for b in plan.batches if b.index not in done]
+    tracker = ProgressTracker(
+        total_cases=plan.n_cases,
+        total_batches=len(plan.batches),
+        skipped_cases=sum(len(b) for b in plan.batches if b.index in done),
+        skipped_batches=len(done),
+    )
+    if progress is not None:
+        progress(tracker.state())
+    computed: list[int] = []
+    skipped: list[int] = sorted(done)
+    if not pending:
+        return computed, skipped
+    remove_stale_temporaries(out)
+    stack, client = _client(scheduler, workers)
+    with stack:
+        client.run(_warm_worker, plan.config, _one_per_case(pending))
+        tracker.restart_clock()
+        token = uuid.uuid4().hex[:8]
+        futures = client.map(
+            run_batch,
+            pending,
+            config=plan.config,
+            out_dir=out,
+            key=[f"vfcc-sweep-{plan.fingerprint[:8]}-{token}-{b.name}" for b in pending],
+            retries=retries,
+            pure=False,
+        )
+        try:
+            for future in as_completed(futures):
+                info = future.result()
+                (computed if info["computed"] else skipped).append(int(info["batch"]))
+                state = tracker.add(int(info["cases"]))
+                if progress is not None:
+                    progress(state)
+                future.release()
+        finally:
+            for f in futures:
+                if not f.done():
+                    f.cancel()
+    return sorted(computed), sorted(skipped)
+
+
+def _one_per_case(batches: Sequence[Batch]) -> list[Any]:
+    firsts: dict[str, Any] = {}
+    for b in batches:
+        for c in b.cases:
+            firsts.setdefault(c.case, c)
+    return list(firsts.values())
+
+
+def run_sweep(
+    config_or_path: SweepConfig | dict[str, Any] | str | Path,
+    out_dir: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    retries: int = 3,
+    progress: ProgressCallback | None = None,
+    summary: bool = True,
+) -> SweepResult:
+    """Run (or finish) a parameter sweep and build its summary from the shards on disk.
+
+    Parameters
+    ----------
+    config_or_path:
+        A sweep TOML file, its parsed dict, or a :class:`SweepConfig`.
+    out_dir:
+        Result folder (created). Rerunning with the same configuration computes only the missing
+        shards; a folder of another configuration is a :class:`~vfcc.errors.ConfigError`.
+    scheduler:
+        Address of an existing dask scheduler (``tcp://host:port``) or a scheduler file; default a
+        LocalCluster started for this run.
+    workers:
+        Worker processes of the LocalCluster (one thread each) [-]; default the CPU count.
+    retries:
+        Extra attempts of a batch that raised (a killed worker's batch is rescheduled anyway).
+    progress:
+        Called with a :class:`~vfcc.study.sweep.progress.ProgressState` after every batch.
+    summary:
+        Build ``summary.csv`` and the figures at the end.
+    """
+    t0 = time.perf_counter()
+    config, source = _as_config(config_or_path)
+    plan = plan_sweep(config, source=source)
+    out = prepare_out_dir(out_dir, plan)
+    computed, skipped = execute_plan(
+        plan, out, scheduler=scheduler, workers=workers, retries=retries, progress=progress
+    )
+    csv: Path | None = None
+    figures: tuple[Path, ...] = ()
+    if summary:
+        from .summary import build_summary
+
+        csv, figs = build_summary(out)
+        figures = tuple(figs)
+    return SweepResult(
+        out_dir=out,
+        n_cases=plan.n_cases,
+        n_batches=len(plan.batches),
+        computed_batches=tuple(computed),
+        skipped_batches=tuple(skipped),
+        elapsed=time.perf_counter() - t0,
+        summary_csv=csv,
+        figures=figures,
+        fingerprint=plan.fingerprint,
+    )

@@ -1,0 +1,503 @@
+"""Run a batch of sweep cases in this process: models, devices, controllers, hazards → metric rows.
+
+Everything here is built from the public functions of :mod:`vfcc.structure`, :mod:`vfcc.hazards`,
+:mod:`vfcc.devices`, :mod:`vfcc.control` and :func:`vfcc.simulate.run.simulate`; nothing is
+re-implemented. :func:`run_cases` is the one place where simulations happen (serially, in the calling
+process): the dask tasks call it, and so can a test or a user who wants one batch without a cluster.
+
+Defaults when a design variable is not swept (presets take the paper's Table 2 values):
+
+- f: the building's own connection (presets: Table 2 k_ce); with f, k_ce = mu f^2 k_se (eq. 28) and
+  k_c = k_ce/2 per node.
+- F_cp [N] per connection: Table 2; with xi_c, F_cp = eq. 30 / 2 (per connection, erratum I-4).
+- l_cr [m]: Table 2; bumpers of thickness l_r (Table 2, else 0.15 m) and stiffness k_r (Table 2,
+  else 10^4 k_c numerically in N/m^2.65, the paper's rule).
+- LuGre: :meth:`vfcc.devices.lugre.LuGreParameters.from_capacity` with the mass m_b.
+- LQR: G_f from the paper's weights (presets) or uniform ones, R_x × rx_scale and R_f × rf_scale.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from vfcc.errors import ConfigError, VfccError
+from vfcc.structure import PRESET_NAMES, Connection, StructureModel, get_preset
+
+from .config import DESIGN_VARIABLES, SweepConfig
+from .plan import CaseSpec, DesignPoint, HazardSpec, SweepPlan
+
+#: Metric columns of a shard (per case).
+METRIC_COLUMNS: tuple[str, ...] = ("drift_max", "accel_max", "cladding_max", "indentation_max", "force_max")
+
+#: Variables kept in the optional netCDF histories.
+HISTORY_VARIABLES: tuple[str, ...] = (
+    "floor_displacement",
+    "drift_ratio",
+    "floor_acceleration",
+    "cladding_displacement",
+    "device_force",
+)
+
+_DEFAULT_RUBBER_THICKNESS = 0.15  # [m] paper §5.2 l_r
+_CACHE_LIMIT = 64
+_cache: dict[tuple[Any, ...], Any] = {}
+
+
+def _cached(key: tuple[Any, ...], build: Any) -> Any:
+    """A small per-process cache (models, gains, hazards are pure functions of their key)."""
+    if key not in _cache:
+        if len(_cache) >= _CACHE_LIMIT:
+            _cache.pop(next(iter(_cache)))
+        _cache[key] = build()
+    return _cache[key]
+
+
+def _preset_name(cfg: SweepConfig) -> str | None:
+    name = cfg.building.lower()
+    return name if name in PRESET_NAMES else None
+
+
+# ----------------------------------------------------------------------------------------- structure
+def base_model(cfg: SweepConfig) -> StructureModel:
+    """The building with its own (VFCC) connection: a preset or a building TOML file."""
+    from vfcc.config import load_model
+
+    return _cached(("base", cfg.building), lambda: load_model(cfg.building))
+
+
+def vfcc_model(cfg: SweepConfig, design: DesignPoint) -> StructureModel:
+    """The structure–cladding model with the VFCC connection of ``design`` (f → k_ce, eq. 28)."""
+    base = base_model(cfg)
+    if design.f is None:
+        return base
+    f = design.f
+
+    def build() -> StructureModel:
+        q = base.modal_quantities()
+        k_ce = q.mu * f**2 * q.k_se  # eq. 28
+        conn = Connection(
+            stiffness=np.full(base.n_nodes, k_ce / 2.0),
+            damping=np.asarray(base.connection.damping, dtype=float).copy(),
+            label=f"VFCC, f = {f:g} (eq. 28): k_ce = {k_ce / 1e3:.1f} kN/m",
+        )
+        return StructureModel(
+            building=base.building, cladding=base.cladding, connection=conn, panel_mass=base.panel_mass
+        )
+
+    return _cached(("vfcc", cfg.building, f), build)
+
+
+def conventional_model(cfg: SweepConfig) -> StructureModel:
+    """The UN case: the same building and cladding on conventional connectors (paper §5.1.3)."""
+    base = base_model(cfg)
+    preset = _preset_name(cfg)
+    per_floor = cfg.devices.conventional_connectors_per_floor
+    if per_floor is None and preset is not None:
+        per_floor = get_preset(preset).paper.conventional_connectors_per_floor
+    if per_floor is None:
+        raise ConfigError(
+            "sweep config", "case 'un' on a building file needs 'devices.conventional_connectors_per_floor'"
+        )
+    count = per_floor
+
+    def build() -> StructureModel:
+        conn = Connection.conventional(base.n, connectors_per_floor=count)
+        return StructureModel(
+            building=base.building, cladding=base.cladding, connection=conn, panel_mass=base.panel_mass
+        )
+
+    return _cached(("un", cfg.building, count), build)
+
+
+@dataclass(frozen=True)
+class ResolvedDesign:
+    """The values a case actually uses (the design point with the building's defaults filled in)."""
+
+    f: float | None
+    xi_c: float | None
+    F_cp: float | None
+    l_cr: float | None
+    rx_scale: float | None
+    rf_scale: float | None
+
+
+def resolve_design(cfg: SweepConfig, case: str, design: DesignPoint) -> ResolvedDesign:
+    """Fill the building's defaults into ``design`` for ``case`` (UN uses none of them)."""
+    if case == "un":
+        return ResolvedDesign(None, None, None, None, None, None)
+    preset = _preset_name(cfg)
+    paper = get_preset(preset).paper if preset else None
+    model = vfcc_model(cfg, design)
+    q = model.modal_quantities()
+    k_ce = 2.0 * float(np.mean(model.connection.stiffness))
+    f = design.f if design.f is not None else math.sqrt(k_ce / (q.mu * q.k_se))
+    l_cr = design.l_cr if design.l_cr is not None else (paper.l_cr if paper else None)
+    if design.xi_c is not None:
+        from vfcc.design.procedure import friction_capacity_eq30
+
+        if l_cr is None:
+            raise ConfigError("sweep config", "'design.xi_c' needs 'design.l_cr' on a building file (eq. 30)")
+        omega_c = math.sqrt(k_ce / q.m_ce)
+        per_floor = friction_capacity_eq30(m_ce=q.m_ce, omega_c=omega_c, omega_s=q.omega_s, xi_c=design.xi_c, l_cr=l_cr)
+        f_cp: float | None = per_floor / 2.0  # per connection (Table 2's convention, erratum I-4)
+    elif design.F_cp is not None:
+        f_cp = design.F_cp
+    else:
+        f_cp = paper.F_cp if paper else None
+    if f_cp is None:
+        raise ConfigError("sweep config", f"case {case!r} on a building file needs 'design.F_cp' or 'design.xi_c'")
+    if f_cp <= 0:
+        raise ConfigError("sweep config", f"F_cp = {f_cp:g} N from eq. 30 is invalid; valid: > 0 (raise xi_c)")
+    if cfg.devices.bumpers and l_cr is None:
+        raise ConfigError(
+            "sweep config", "bumpers on a building file need 'design.l_cr' (or set devices.bumpers = false)"
+        )
+    lqr = case == "lqr"
+    return ResolvedDesign(
+        f=f,
+        xi_c=design.xi_c,
+        F_cp=f_cp,
+        l_cr=l_cr,
+        rx_scale=(design.rx_scale if design.rx_scale is not None else 1.0) if lqr else None,
+        rf_scale=(design.rf_scale if design.rf_scale is not None else 1.0) if lqr else None,
+    )
+
+
+def case_inputs(cfg: SweepConfig, case: str, design: DesignPoint) -> tuple[StructureModel, Any, Any]:
+    """(model, devices, controller) of one case; devices and controller are None for UN."""
+    if case == "un":
+        return conventional_model(cfg), None, None
+    from vfcc.control.semiactive import Controller
+    from vfcc.devices.bumper import BumperParameters
+    from vfcc.devices.connectors import DeviceSet
+    from vfcc.devices.lugre import LuGreParameters
+
+    model = vfcc_model(cfg, design)
+    r = resolve_design(cfg, case, design)
+    assert r.F_cp is not None
+    preset = _preset_name(cfg)
+    paper = get_preset(preset).paper if preset else None
+    friction = LuGreParameters.from_capacity(
+        capacity=r.F_cp,
+        mass=model.modal_quantities().m_b,
+        presliding_displacement=cfg.devices.presliding_displacement,
+        bristle_damping_ratio=cfg.devices.bristle_damping_ratio,
+    )
+    bumper = None
+    if cfg.devices.bumpers:
+        assert r.l_cr is not None
+        thickness = cfg.devices.rubber_thickness or (paper.l_r if paper else _DEFAULT_RUBBER_THICKNESS)
+        k_c = float(np.mean(model.connection.stiffness))
+        stiffness = cfg.devices.rubber_stiffness or (paper.k_r if paper else 1e4 * k_c)
+        bumper = BumperParameters(gap=r.l_cr, thickness=thickness, stiffness=stiffness)
+    devices = DeviceSet.uniform(model.n_nodes, friction=friction, bumper=bumper)
+    if case == "on":
+        controller = Controller.passive_on()
+    elif case == "off":
+        controller = Controller.passive_off()
+    else:
+        assert r.rx_scale is not None and r.rf_scale is not None
+        controller = Controller.clipped_lqr(lqr_gain_for(cfg, design, r.rx_scale, r.rf_scale))
+    return model, devices, controller
+
+
+def lqr_gain_for(cfg: SweepConfig, design: DesignPoint, rx_scale: float, rf_scale: float) -> np.ndarray:
+    """G_f of eq. 34 for the VFCC model of ``design`` with scaled weights (cached per process)."""
+    from vfcc.control.lqr import lqr_gain, paper_weights
+
+    model = vfcc_model(cfg, design)
+
+    def build() -> np.ndarray:
+        if cfg.control.weights == "paper":
+            preset = _preset_name(cfg)
+            if preset is None:
+                raise ConfigError(
+                    "sweep config",
+                    "'control.weights' = 'paper' exists only for presets; use weights = 'uniform' "
+                    "with state_weight and input_weight",
+                )
+            w = paper_weights(preset, n_stories=model.n)
+            rx, rf = w.state, w.input
+        else:
+            assert cfg.control.input_weight is not None
+            rx = cfg.control.state_weight * np.eye(6 * model.n)
+            rf = cfg.control.input_weight * np.eye(2 * model.n)
+        ss = model.state_space()
+        return lqr_gain(A=ss.A, B=ss.B_f, state_weight=rx * rx_scale, input_weight=rf * rf_scale)
+
+    return _cached(("lqr", cfg.building, design.f, cfg.control, rx_scale, rf_scale), build)
+
+
+# ------------------------------------------------------------------------------------------- hazards
+def _seed(cfg: SweepConfig, hazard: HazardSpec) -> np.random.SeedSequence:
+    assert hazard.spawn_key is not None
+    return np.random.SeedSequence(cfg.seed, spawn_key=hazard.spawn_key)
+
+
+def excitation_for(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndarray | None]:
+    """(:class:`vfcc.simulate.loads.Excitation`, mean floor loads [N] or None) of one hazard realisation.
+
+    The mean floor loads P̄_i of a wind field (eq. 38) are returned when the run starts from the
+    static equilibrium under them (``hazards.wind.start_at_mean``, default), which avoids a spurious
+    step response at t = 0. Cached per process.
+    """
+    return _cached(("hazard", cfg.seed, cfg.building, hazard), lambda: _make_excitation(cfg, hazard))
+
+
+def static_state(model: StructureModel, mean_floor_loads: np.ndarray) -> np.ndarray:
+    """X(0) at static equilibrium under constant floor loads: x = K⁻¹ E_w P̄, velocities 0 (6n,)."""
+    x = np.linalg.solve(model.K, model.E_w @ mean_floor_loads)
+    return np.concatenate([x, np.zeros_like(x)])
+
+
+def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndarray | None]:
+    from vfcc.simulate.loads import Excitation
+
+    model = base_model(cfg)
+    dt = hazard.dt
+    if hazard.kind == "record":
+        from vfcc.hazards.records import read_at2
+
+        assert hazard.path is not None
+        motion = read_at2(hazard.path).scaled(hazard.scale_factor)
+        exc = Excitation(
+            dt=motion.dt, ground_acceleration=motion.acceleration, name=hazard.hazard_id, source=motion.source
+        )
+        return (exc if math.isclose(motion.dt, dt, rel_tol=1e-12) else exc.resampled(dt)), None
+    if hazard.kind == "synthetic":
+        from vfcc.hazards.seismic import DesignSpectrum, spectrum_compatible_psd, synthetic_ground_motion
+
+        syn = cfg.hazards.synthetic
+        assert syn is not None
+        spectrum = DesignSpectrum(sds=syn.sds, sd1=syn.sd1, tl=syn.tl)
+        psd = _cached(("psd", spectrum), lambda: spectrum_compatible_psd(spectrum))
+        motion = synthetic_ground_motion(
+            spectrum,
+            duration=hazard.duration,
+            dt=dt,
+            seed=_seed(cfg, hazard),
+            match_iterations=syn.match_iterations,
+            psd=psd,
+            name=hazard.hazard_id,
+        ).scaled(hazard.scale_factor)
+        exc = Excitation(dt=dt, ground_acceleration=motion.acceleration, name=hazard.hazard_id, source="synthetic")
+        return exc, None
+    if hazard.kind == "wind":
+        from vfcc.hazards.wind import WindSite, wind_load_components
+
+        wind = cfg.hazards.wind
+        assert wind is not None
+        drag = wind.drag_coefficient
+        preset = _preset_name(cfg)
+        if drag is None and preset is not None:
+            drag = get_preset(preset).paper.drag_coefficient
+        if drag is None:
+            raise ConfigError("sweep config", "wind on a building file needs 'hazards.wind.drag_coefficient'")
+        site = WindSite(gust_speed=wind.gust_speed, roughness_length=wind.roughness_length)
+        loads = wind_load_components(
+            site,
+            model.building.floor_elevations,
+            model.cladding.panel_areas,
+            drag,
+            duration=hazard.duration,
+            dt=dt,
+            seed=_seed(cfg, hazard),
+        )
+        exc = Excitation(dt=dt, floor_loads=loads.total, name=hazard.hazard_id, source="wind")
+        return exc, (loads.mean if wind.start_at_mean else None)
+    from vfcc.hazards.blast import BlastScenario, blast_node_loads
+
+    blast = cfg.hazards.blast
+    assert blast is not None and hazard.charge_mass is not None and hazard.standoff is not None
+    scenario = BlastScenario(
+        charge_mass=hazard.charge_mass,
+        standoff=hazard.standoff,
+        pressure_model=blast.pressure_model,
+        duration_model=blast.duration_model,
+        name=hazard.hazard_id,
+    )
+    pulses = blast_node_loads(scenario, model.node_elevations, model.node_areas, dt=dt, duration=hazard.duration)
+    return Excitation(dt=dt, node_loads=pulses, name=hazard.hazard_id, source="blast"), None
+
+
+# ---------------------------------------------------------------------------------------------- runs
+def _group_key(c: CaseSpec) -> tuple[str, str]:
+    return (c.case, c.design.key)
+
+
+def _peak(ds: xr.Dataset, name: str, dims: tuple[str, ...]) -> np.ndarray:
+    if name not in ds:
+        return np.full(ds.sizes["record"], np.nan)
+    return np.asarray(abs(ds[name]).max(dim=dims).values, dtype=float)
+
+
+def run_cases(
+    config: SweepConfig, cases: Sequence[CaseSpec], *, histories: bool = False
+) -> tuple[pd.DataFrame, xr.Dataset | None]:
+    """Simulate ``cases`` in this process; one :func:`vfcc.simulate.run.simulate` call per (case, design).
+
+    Returns the metric rows (one per case, in the order of ``cases``) and, with ``histories``, the time
+    histories stacked along a ``case`` dimension (all cases must share one time grid).
+    """
+    from vfcc.metrics import peak_responses
+    from vfcc.simulate.run import simulate
+
+    rows: dict[int, dict[str, Any]] = {}
+    hist: dict[int, xr.Dataset] = {}
+    groups: dict[tuple[str, str], list[CaseSpec]] = {}
+    for c in cases:
+        groups.setdefault(_group_key(c), []).append(c)
+    for group in groups.values():
+        first = group[0]
+        model, devices, controller = case_inputs(config, first.case, first.design)
+        loads = [excitation_for(config, c.hazard) for c in group]
+        excitations = [exc for exc, _ in loads]
+        initial = None
+        if any(mean is not None for _, mean in loads):
+            initial = np.zeros((len(group), 6 * model.n))
+            for b, (_, mean) in enumerate(loads):
+                if mean is not None:
+                    initial[b] = static_state(model, mean)
+        t0 = time.perf_counter()
+        ds = simulate(
+            model,
+            excitations,
+            duration=first.hazard.duration,
+            initial_state=initial,
+            devices=devices,
+            controller=controller,
+            method=config.method,
+        )
+        seconds = (time.perf_counter() - t0) / len(group)
+        peaks = peak_responses(ds)
+        indentation = _peak(ds, "bumper_indentation", ("time", "node"))
+        force = _peak(ds, "device_force", ("time", "node"))
+        resolved = resolve_design(config, first.case, first.design)
+        for b, c in enumerate(group):
+            h = c.hazard
+            rows[c.index] = {
+                "case_id": c.case_id,
+                "case_index": c.index,
+                "case": c.case,
+                "hazard_id": h.hazard_id,
+                "hazard_kind": h.kind,
+                "hazard_name": h.name,
+                "scale_factor": h.scale_factor,
+                "charge_mass": h.charge_mass,
+                "standoff": h.standoff,
+                "seed_root": config.seed,
+                "seed_spawn_key": "" if h.spawn_key is None else "/".join(map(str, h.spawn_key)),
+                "design_key": c.design.key,
+                **{name: getattr(resolved, name) for name in DESIGN_VARIABLES},
+                "dt": h.dt,
+                "duration": h.duration,
+                "drift_max": float(peaks["drift_max"].values[b]),
+                "accel_max": float(peaks["accel_max"].values[b]),
+                "cladding_max": float(peaks["cladding_max"].values[b]),
+                "indentation_max": float(indentation[b]),
+                "force_max": float(force[b]),
+                "sim_seconds": seconds,
+            }
+            if histories:
+                hist[c.index] = ds.isel(record=b)
+    table = pd.DataFrame([rows[c.index] for c in cases])
+    for name in DESIGN_VARIABLES:
+        table[name] = table[name].astype(float)
+    table["charge_mass"] = table["charge_mass"].astype(float)
+    table["standoff"] = table["standoff"].astype(float)
+    return table, (_stack_histories(cases, hist) if histories else None)
+
+
+def _stack_histories(cases: Sequence[CaseSpec], hist: dict[int, xr.Dataset]) -> xr.Dataset:
+    parts = []
+    for c in cases:
+        ds = hist[c.index]
+        keep = {}
+        for name in HISTORY_VARIABLES:
+            if name in ds:
+                keep[name] = ds[name]
+            elif name == "device_force":
+                keep[name] = xr.full_like(ds["cladding_displacement"], np.nan).assign_attrs(units="N")
+        part = xr.Dataset(keep).drop_vars(["record", "source"], errors="ignore")
+        parts.append(part.expand_dims(case=[c.case_id]))
+    out = xr.concat(parts, dim="case", data_vars="all", coords="minimal", compat="override", join="exact")
+    out.attrs = {"description": "vfcc sweep time histories", "dt": float(cases[0].hazard.dt)}
+    return out
+
+
+def warm_up(config: SweepConfig, cases: Sequence[CaseSpec]) -> list[str]:
+    """Compile (or load from numba's cache) every kernel the sweep uses, on a 20-step load.
+
+    One simulation per control case (with the first design point of that case) and the first hazard
+    realisation of every kind; this also fills the process's cache of models, gains and hazards.
+    Returns the cases warmed.
+    """
+    from vfcc.simulate.loads import Excitation
+    from vfcc.simulate.run import simulate
+
+    firsts: dict[str, CaseSpec] = {}
+    kinds: dict[str, HazardSpec] = {}
+    for c in cases:
+        firsts.setdefault(c.case, c)
+        kinds.setdefault(c.hazard.kind, c.hazard)
+    for hazard in kinds.values():  # hazard generators have kernels too (response spectra)
+        excitation_for(config, hazard)
+    for c in firsts.values():
+        exc = Excitation(dt=c.hazard.dt, ground_acceleration=np.sin(np.arange(20) * 0.3), name="warm-up")
+        model, devices, controller = case_inputs(config, c.case, c.design)
+        simulate(model, [exc], devices=devices, controller=controller, method=config.method)
+    return list(firsts)
+
+
+def check_plan(plan: SweepPlan, *, source: str = "sweep config") -> None:
+    """Check once, before any work, that every case can be built (raises ConfigError)."""
+    cfg = plan.config
+    try:
+        checked: set[tuple[str, str]] = set()
+        for c in plan.cases:
+            key = (c.case, c.design.key)
+            if key in checked:
+                continue
+            checked.add(key)
+            resolve_design(cfg, c.case, c.design)
+            if c.case == "un":
+                conventional_model(cfg)
+        blast = cfg.hazards.blast
+        if blast is not None:
+            from vfcc.hazards.blast import BlastScenario, nodal_blast_pulses
+
+            model = base_model(cfg)
+            for h in plan.hazards:
+                if h.kind != "blast":
+                    continue
+                assert h.charge_mass is not None and h.standoff is not None
+                scenario = BlastScenario(
+                    charge_mass=h.charge_mass,
+                    standoff=h.standoff,
+                    pressure_model=blast.pressure_model,
+                    duration_model=blast.duration_model,
+                )
+                try:
+                    _, t_p = nodal_blast_pulses(scenario, model.node_elevations, model.node_areas)
+                except VfccError as exc:
+                    raise ConfigError(source, f"'hazards.blast' {h.name}: {exc}") from exc
+                if h.dt > float(t_p.min()) / 10.0:
+                    raise ConfigError(
+                        source,
+                        f"'hazards.blast.dt' = {h.dt:g} s is too coarse for {h.name}; valid: <= t_p/10 = "
+                        f"{float(t_p.min()) / 10:.3g} s",
+                    )
+    except ConfigError as exc:
+        if exc.source == "sweep config" and source != exc.source:
+            raise ConfigError(source, str(exc).split(": ", 1)[1]) from exc
+        raise
+    except VfccError as exc:
+        raise ConfigError(source, str(exc)) from exc
