@@ -28,6 +28,7 @@ def _root() -> None:
 # --- command modules (one line each) ---
 _COMMAND_MODULES: tuple[str, ...] = (
     "vfcc.cli.model",
+    "vfcc.cli.sweep",
     "vfcc.cli.hazard",
     "vfcc.cli.simulate",
     "vfcc.cli.design",
