@@ -53,9 +53,7 @@ def _system(n: int, rng: np.random.Generator, f: float, xi_c: float, xi_s: float
     return params, alpha, m_se, k_se, w_s, m_ce, M, K, C
 
 
-@pytest.mark.parametrize(
-    ("n", "f", "xi_c", "xi_s"), [(1, 1.0, 0.1, 0.02), (9, 1.29, 0.33, 0.02), (20, 1.94, 0.8, 0.0)]
-)
+@pytest.mark.parametrize(("n", "f", "xi_c", "xi_s"), [(1, 1.0, 0.1, 0.02), (9, 1.29, 0.33, 0.02), (20, 1.94, 0.8, 0.0)])
 def test_transfer_functions_match_assembled_model(n: int, f: float, xi_c: float, xi_s: float) -> None:
     rng = np.random.default_rng(n)
     params, alpha, m_se, k_se, w_s, m_ce, M, K, C = _system(n, rng, f, xi_c, xi_s)
@@ -74,9 +72,7 @@ def test_transfer_functions_match_assembled_model(n: int, f: float, xi_c: float,
         hss_num.append(xg[0] / (m_se / k_se))
         hcs_num.append(xg[1:] / (m_se / k_se))
     np.testing.assert_allclose(h_sw(params, lam), hs_num, rtol=1e-10, atol=1e-12)
-    np.testing.assert_allclose(
-        h_cw(params, lam, alpha=alpha, load_ratio=p / p_e), hc_num, rtol=1e-10, atol=1e-12
-    )
+    np.testing.assert_allclose(h_cw(params, lam, alpha=alpha, load_ratio=p / p_e), hc_num, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(h_ss(params, lam), hss_num, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(h_cs(params, lam, alpha=alpha), hcs_num, rtol=1e-10, atol=1e-12)
     # eq. 26: acceleration a = -Omega^2 q normalised by p_e/m_se
@@ -88,9 +84,7 @@ def test_transfer_functions_match_assembled_model(n: int, f: float, xi_c: float,
 
 
 def test_static_limits() -> None:
-    params = TransferParameters(
-        mu=0.0144, f=1.29, xi_c=0.33, xi_s=0.02, gamma1=5.3275, gamma2=3.9652, gamma_m=1.2914
-    )
+    params = TransferParameters(mu=0.0144, f=1.29, xi_c=0.33, xi_s=0.02, gamma1=5.3275, gamma2=3.9652, gamma_m=1.2914)
     alpha = np.linspace(0.1, 1.0, 9)
     assert h_sw(params, 0.0) == pytest.approx(1.0, rel=1e-14)
     assert h_ss(params, 0.0).real == pytest.approx(-(0.0144 * 5.3275 + 1.2914), rel=1e-14)

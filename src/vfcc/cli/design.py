@@ -120,9 +120,7 @@ def _print_table(payload: dict[str, Any]) -> None:
     console.print(checks)
     for step in payload["trail"]:
         f_txt = "—" if step["f"] is None else f"{step['f']:.2f}"
-        console.print(
-            escape(f"  step {step['step']}: {step['option']}: f = {f_txt}, passed = {step['passed']}")
-        )
+        console.print(escape(f"  step {step['step']}: {step['option']}: f = {f_txt}, passed = {step['passed']}"))
     for note in payload["notes"]:
         console.print(escape(f"note: {note}"))
 
@@ -137,13 +135,9 @@ def design_command(
     blast: Annotated[str, typer.Option(help="Blast preset: paper or standard.")] = "paper",
     f_rule: Annotated[
         str,
-        typer.Option(
-            help="f selection: smallest_passing, largest_passing, min_seismic_drift, min_wind_accel."
-        ),
+        typer.Option(help="f selection: smallest_passing, largest_passing, min_seismic_drift, min_wind_accel."),
     ] = "smallest_passing",
-    f_fixed: Annotated[
-        float | None, typer.Option("--f", help="Evaluate this tuning ratio only (no sweep).")
-    ] = None,
+    f_fixed: Annotated[float | None, typer.Option("--f", help="Evaluate this tuning ratio only (no sweep).")] = None,
     figure: Annotated[Path | None, typer.Option(help="Write Figures 6/7 (f sweep) to this file.")] = None,
 ) -> None:
     """Size the VFCC (f, xi_c, F_cp) and the rubber bumper (k_r) against wind, earthquake and blast."""

@@ -174,9 +174,7 @@ def blast_node_response(
     static = p / kse if p > 0 else math.inf
     nan = math.nan
     if p <= fc:  # friction is never overcome: the connection does not slide
-        return BlastNodeResponse(
-            0.0, 0.0, 0.0, 0.0, False, nan, nan, k_eq, 0.0, nan, 0.0, 0.0, 0.0, lam, False
-        )
+        return BlastNodeResponse(0.0, 0.0, 0.0, 0.0, False, nan, nan, k_eq, 0.0, nan, 0.0, 0.0, 0.0, lam, False)
     notes: list[str] = []
     # phase 1 (eq. 5a, ẋ > 0): load p̂ − F_c0 − (p̂/t_p) t
     a1, b1 = p - fc, -p / tp
@@ -196,9 +194,7 @@ def blast_node_response(
     if collides:
         if x_p >= l_cr or t_1 <= tp:  # impact during the pulse (paper: t_r >> t_p; not eqs. 16–17)
             upper = min(tp, t_1)
-            t_r = brentq(
-                lambda t: osc.state(0.0, 0.0, a1, b1, t)[0] - l_cr, 0.0, upper, xtol=1e-15, rtol=1e-14
-            )
+            t_r = brentq(lambda t: osc.state(0.0, 0.0, a1, b1, t)[0] - l_cr, 0.0, upper, xtol=1e-15, rtol=1e-14)
             _, v_r = osc.state(0.0, 0.0, a1, b1, t_r)
             notes.append("impact during the pulse; rubber phase solved with the remaining pulse")
             rub = _Osc(m, c, k + k_eq)
@@ -212,9 +208,7 @@ def blast_node_response(
                 tau2, x_r_max = rub.free_peak(xr_p, vr_p, -(k * l_cr + fc) / (k + k_eq))
                 t_2 = tp + tau2
         else:
-            tau_r = brentq(
-                lambda s: osc.state(x_p, v_p, -fc, 0.0, s)[0] - l_cr, 0.0, t_1 - tp, xtol=1e-15, rtol=1e-14
-            )
+            tau_r = brentq(lambda s: osc.state(x_p, v_p, -fc, 0.0, s)[0] - l_cr, 0.0, t_1 - tp, xtol=1e-15, rtol=1e-14)
             t_r = tp + tau_r
             _, v_r = osc.state(x_p, v_p, -fc, 0.0, tau_r)
             rub = _Osc(m, c, k + k_eq)

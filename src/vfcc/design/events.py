@@ -120,9 +120,7 @@ def paper_design(
         from vfcc.errors import UnknownPresetError
 
         raise UnknownPresetError("building preset", preset, tuple(PRESET_NAMES))
-    return building_design(
-        preset, return_period=return_period, options=options, blast_scenario=blast_scenario
-    )
+    return building_design(preset, return_period=return_period, options=options, blast_scenario=blast_scenario)
 
 
 def building_design(

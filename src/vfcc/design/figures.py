@@ -66,9 +66,7 @@ def design_figure(design: Design, *, paper_f: float | None = None, title: str | 
     return fig
 
 
-def save_design_figure(
-    design: Design, path: str | Path, *, paper_f: float | None = None, dpi: int = 150
-) -> Path:
+def save_design_figure(design: Design, path: str | Path, *, paper_f: float | None = None, dpi: int = 150) -> Path:
     """Write :func:`design_figure` to ``path`` (format from the suffix, e.g. .png, .pdf); returns the path."""
     out = Path(path)
     design_figure(design, paper_f=paper_f).savefig(out, dpi=dpi)

@@ -74,9 +74,7 @@ def comfort_acceleration_limit(
     t = positive_float("duration", duration, unit="s")
     if fs * t <= 1.0:
         raise InvalidInputError("natural_frequency", fs, f"> {1 / t:.3g} Hz (f_s T > 1 in eq. 27)")
-    return (
-        (0.68 + 0.2 * math.log(q)) * math.sqrt(2.0 * math.log(fs * t)) * math.exp(-3.65 - 0.41 * math.log(fs))
-    )
+    return (0.68 + 0.2 * math.log(q)) * math.sqrt(2.0 * math.log(fs * t)) * math.exp(-3.65 - 0.41 * math.log(fs))
 
 
 def damping_ratio_eq29(*, f: float, mu: float, gamma1: float, gamma2: float, gamma_m: float) -> float:
@@ -186,9 +184,7 @@ class Objectives:
         l_c = positive_float("l_c", self.l_c, unit="m")
         l_cr = positive_float("l_cr", self.l_cr, unit="m")
         if l_cr >= l_c:
-            raise InvalidInputError(
-                "l_cr", l_cr, f"< l_c = {l_c} m (the bumper thickness l_r = l_c − l_cr > 0)"
-            )
+            raise InvalidInputError("l_cr", l_cr, f"< l_c = {l_c} m (the bumper thickness l_r = l_c − l_cr > 0)")
         positive_float("wind_drift", self.wind_drift)
         positive_float("seismic_drift", self.seismic_drift)
         if self.wind_accel is not None:
@@ -201,7 +197,16 @@ class Objectives:
     @property
     def l_r(self) -> float:
         """Rubber bumper thickness l_r = l_c − l_cr [m]."""
-        return self.l_c - self.l_cr
+        return round(self.l_c - self.l_cr, 12)
+
+
+ASSUMPTION_NOTES: tuple[str, ...] = (
+    "RECONSTRUCTED response factors (REFERENCE §4): wind by Davenport's peak factor on the linearised "
+    "load spectrum, seismic by Vanmarcke's peak factor on the spectrum-compatible PSD",
+    "RECONSTRUCTED f rule 'smallest_passing': the paper's f is governed by the clearance l_cr,max <= l_cr",
+    "F_cp: eq. 30 is per floor; the design uses half of it per connection, Table 2's convention (I-4)",
+    "blast closed forms sign-corrected (x_eq = -F_c0 sgn(v)/k_c, eq. 14 corrected, eq. 15 with atan2; I-9)",
+)
 
 
 FRule = Literal["smallest_passing", "largest_passing", "min_seismic_drift", "min_wind_accel"]
@@ -610,9 +615,7 @@ def motion_based_design(
         ok = [
             all(
                 c.passed
-                for c in _wind_seismic_checks(
-                    p, winds, earthquakes, o, accel_limit, o.l_cr, opts.clearance_margin
-                )
+                for c in _wind_seismic_checks(p, winds, earthquakes, o, accel_limit, o.l_cr, opts.clearance_margin)
             )
             for p in pts
         ]
@@ -691,13 +694,12 @@ def motion_based_design(
                 f"xi_c = {scale} × eq. 29",
             )
         )
-    notes: list[str] = []
+    notes: list[str] = list(ASSUMPTION_NOTES)
+    notes.append(f"f rule: {opts.f_rule} (clearance margin {opts.clearance_margin:g})")
     if chosen is None:  # nothing passes: the least-violating design, failures reported as checks
 
         def worst(p: _Point) -> float:
-            cs = _wind_seismic_checks(
-                p, winds, earthquakes, obj, accel_limit, obj.l_cr, opts.clearance_margin
-            )
+            cs = _wind_seismic_checks(p, winds, earthquakes, obj, accel_limit, obj.l_cr, opts.clearance_margin)
             return max(c.value / c.limit for c in cs)
 
         chosen = int(np.argmin([worst(p) for p in points]))
@@ -716,9 +718,7 @@ def motion_based_design(
     )
     f_cp = 0.5 * f_cp_floor  # per connection, Table 2's convention (I-4)
     k_c = 0.5 * k_ce
-    checks = _wind_seismic_checks(
-        point, winds, earthquakes, obj, accel_limit, obj.l_cr, opts.clearance_margin
-    )
+    checks = _wind_seismic_checks(point, winds, earthquakes, obj, accel_limit, obj.l_cr, opts.clearance_margin)
     predicted: dict[str, float] = {}
     governing: dict[str, str] = {}
     if winds:
@@ -766,18 +766,12 @@ def motion_based_design(
         xc = max(nodes, key=lambda r: r.x_c_max)
         xr = max(nodes, key=lambda r: r.x_r_max)
         k_eq = xr.k_eq
-        predicted.update(
-            blast_xc_max=xc.x_c_max, blast_xr_max=xr.x_r_max, H_cb=xc.H_cb, H_r1=xr.H_r1, H_r2=xr.H_r2
-        )
+        predicted.update(blast_xc_max=xc.x_c_max, blast_xr_max=xr.x_r_max, H_cb=xc.H_cb, H_r1=xr.H_r1, H_r2=xr.H_r2)
         governing["blast"] = f"{gov_name}, node {gov_node + 1}"
         if not xc.collides:
-            notes.append(
-                "no collision under blast: the bumper is fail-safe only (minimum thickness suffices)"
-            )
+            notes.append("no collision under blast: the bumper is fail-safe only (minimum thickness suffices)")
         checks.append(_check("blast_bumper", xr.x_r_max, obj.bumper_ratio * obj.l_r, "m", governing["blast"]))
-        checks.append(
-            _check("blast_spacing", min(xc.x_c_max, obj.l_cr + xr.x_r_max), obj.l_c, "m", governing["blast"])
-        )
+        checks.append(_check("blast_spacing", min(xc.x_c_max, obj.l_cr + xr.x_r_max), obj.l_c, "m", governing["blast"]))
         notes.extend(sorted({r.note for r in nodes if r.note}))
     checks.append(_check("l_c_bound", obj.l_c, obj.l_c_max, "m", "geometry"))
     sweep = _sweep_arrays(points, ok)

@@ -103,9 +103,7 @@ class ReducedModel:
         object.__setattr__(self, "phi", phi)
 
     @classmethod
-    def from_structure(
-        cls, building: ShearBuilding, cladding: Cladding, *, name: str | None = None
-    ) -> ReducedModel:
+    def from_structure(cls, building: ShearBuilding, cladding: Cladding, *, name: str | None = None) -> ReducedModel:
         """The reduced model of a shear building with its cladding panels (modal quantities of eqs. 8–10).
 
         Uses :meth:`vfcc.structure.StructureModel.modal_quantities` (the connection does not enter).
@@ -207,9 +205,7 @@ def davenport_peak_factor(*, m0: float, m2: float, duration: float = 3600.0) -> 
     return math.sqrt(x) + EULER_GAMMA / math.sqrt(x)
 
 
-def vanmarcke_peak_factor_moments(
-    *, m0: float, m1: float, m2: float, duration: float = 20.0, p: float = 0.5
-) -> float:
+def vanmarcke_peak_factor_moments(*, m0: float, m1: float, m2: float, duration: float = 20.0, p: float = 0.5) -> float:
     """Vanmarcke (1975) peak factor from spectral moments (REFERENCE §6 form) [-].
 
     eta = sqrt(2 ln{2N [1 − exp(−delta^1.2 sqrt(pi ln 2N))]}), N = (T_s/2pi) Omega̅ (−ln p)^−1,
@@ -378,9 +374,7 @@ def wind_response(
         gc = davenport_peak_factor(m0=c0, m2=c2, duration=t)
         mean_i = pbar[i] / k_ce
         clad.append(
-            PeakEstimate(
-                mean_i, math.sqrt(c0), gc, abs(mean_i) + gc * math.sqrt(c0), math.sqrt(c2 / c0) if c0 else 0.0
-            )
+            PeakEstimate(mean_i, math.sqrt(c0), gc, abs(mean_i) + gc * math.sqrt(c0), math.sqrt(c2 / c0) if c0 else 0.0)
         )
     peaks = np.array([c.peak for c in clad])
     gov = int(np.argmax(peaks))

@@ -94,9 +94,7 @@ def h_aw(params: TransferParameters, lam: ArrayLike) -> ComplexArray:
     return np.asarray(-(lam_a**2) * h_sw(params, lam_a), dtype=np.complex128)
 
 
-def h_cw(
-    params: TransferParameters, lam: ArrayLike, *, alpha: ArrayLike, load_ratio: ArrayLike
-) -> ComplexArray:
+def h_cw(params: TransferParameters, lam: ArrayLike, *, alpha: ArrayLike, load_ratio: ArrayLike) -> ComplexArray:
     """Cladding displacement of each story relative to its floor under wind, q_c1,i/(p_e/k_se) (eq. 22).
 
     Parameters
@@ -158,9 +156,7 @@ def h_cs(params: TransferParameters, lam: ArrayLike, *, alpha: ArrayLike) -> Com
     return np.asarray((al * lam_a**2 * hs - 1.0) / _cladding_denominator(params, lam_a), dtype=np.complex128)
 
 
-def modal_factors(
-    *, phi: ArrayLike, floor_masses: ArrayLike
-) -> tuple[FloatArray, float, float, float, float]:
+def modal_factors(*, phi: ArrayLike, floor_masses: ArrayLike) -> tuple[FloatArray, float, float, float, float]:
     """alpha_i, Gamma1, Gamma2, Gamma_m and m_se from the first mode shape (eqs. 8–10, 21–25).
 
     Parameters
