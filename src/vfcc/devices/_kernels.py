@@ -23,34 +23,79 @@ _CAP, _S0, _S1, _S2, _RATIO, _VS, _VD, _MIN, _TAU, _SCALE = 0, 1, 2, 3, 4, 5, 6,
 # Bumper columns (vfcc.devices.bumper.B_*)
 _GAP, _KR, _EXP, _XU, _KRY, _CR0, _DAMPED, _POS, _NEG = 0, 1, 2, 3, 4, 5, 6, 7, 8
 _MIN_IMPACT_VELOCITY = 1e-6
+_EXP_CUT = 6.5
+
+
+@njit(cache=True)
+def _lugre_core(z: float, v: float, level: float, t: np.ndarray, j: int, dt: float) -> tuple[float, float]:
+    """LuGre force and exact bristle update for row ``j`` of the parameter table ``t``."""
+    fc = abs(level)
+    if fc < t[j, _MIN]:
+        fc = t[j, _MIN]
+    # exp(−r²) < 1e-18 beyond |r| = 6.5: skipped (relative effect below round-off)
+    r = v / t[j, _VS]
+    g = fc * (1.0 + (t[j, _RATIO] - 1.0) * math.exp(-r * r)) if abs(r) < _EXP_CUT else fc
+    scale = fc / t[j, _CAP] if t[j, _SCALE] > 0.0 else 1.0
+    s0 = t[j, _S0] * scale
+    s1 = t[j, _S1] * scale
+    vd = t[j, _VD]
+    if vd > 0.0:
+        rd = v / vd
+        s1 = s1 * math.exp(-rd * rd) if abs(rd) < _EXP_CUT else 0.0
+    av = abs(v)
+    zdot = v - s0 * av * z / g
+    force = s0 * z + s1 * zdot + t[j, _S2] * v
+    if av > 0.0:
+        z_ss = g / s0 if v > 0.0 else -g / s0
+        rate = s0 * av * dt / g
+        z_new = z_ss + (z - z_ss) * math.exp(-rate) if rate < 45.0 else z_ss
+    else:
+        z_new = z
+    return force, z_new
 
 
 @njit(cache=True)
 def lugre_step(z: float, v: float, level: float, p: np.ndarray, dt: float) -> tuple[float, float]:
     """LuGre force at the start of a step and the exact bristle update with v held (REFERENCE §8).
 
+    ``p`` is one parameter row (columns ``P_*`` of :mod:`vfcc.devices.lugre`).
     Returns (force [N], z after the step [m]).
     """
-    fc = abs(level)
-    if fc < p[_MIN]:
-        fc = p[_MIN]
-    r = v / p[_VS]
-    g = fc * (1.0 + (p[_RATIO] - 1.0) * math.exp(-r * r)) if abs(r) < 40.0 else fc
-    scale = fc / p[_CAP] if p[_SCALE] > 0.0 else 1.0
-    s0 = p[_S0] * scale
-    s1 = p[_S1] * scale
-    if p[_VD] > 0.0:
-        rd = v / p[_VD]
-        s1 = s1 * math.exp(-rd * rd) if abs(rd) < 40.0 else 0.0
-    av = abs(v)
-    zdot = v - s0 * av * z / g
-    force = s0 * z + s1 * zdot + p[_S2] * v
-    if av > 0.0:
-        z_ss = g / s0 if v > 0.0 else -g / s0
-        z_new = z_ss + (z - z_ss) * math.exp(-s0 * av * dt / g)
+    return _lugre_core(z, v, level, p.reshape(1, p.shape[0]), 0, dt)
+
+
+@njit(cache=True)
+def _bumper_core(x: float, v: float, v_imp: float, t: np.ndarray, j: int) -> tuple[float, float, float]:
+    """Bumper force, indentation and impact velocity for row ``j`` of the bumper table ``t``."""
+    gap = t[j, _GAP]
+    side = 0.0
+    if x > gap and t[j, _POS] > 0.0:
+        side = 1.0
+    elif x < -gap and t[j, _NEG] > 0.0:
+        side = -1.0
+    if side == 0.0:
+        return 0.0, 0.0, 0.0
+    x_r = side * x - gap
+    xd = side * v
+    if v_imp == 0.0:  # a new impact: remember its velocity
+        v_imp = max(abs(xd), _MIN_IMPACT_VELOCITY)
+    n = t[j, _EXP]
+    k_r = t[j, _KR]
+    elastic = k_r * x_r**n
+    if xd < 0.0:
+        if t[j, _DAMPED] > 0.0:
+            cr0 = t[j, _CR0]
+            c_r = 3.0 * (1.0 - cr0 * cr0) / (2.0 * cr0 * v_imp)  # eq. 2
+            factor = 1.0 + c_r * xd
+            f_r = elastic * factor if factor > 0.0 else 0.0
+        else:
+            f_r = elastic
+    elif x_r > t[j, _XU]:
+        x_u = t[j, _XU]
+        f_r = k_r * x_u**n + t[j, _KRY] * (x_r - x_u)
     else:
-        z_new = z
-    return force, z_new
+        f_r = elastic
+    return side * f_r, x_r, v_imp
 
 
 @njit(cache=True)
@@ -61,32 +106,7 @@ def bumper_step(x: float, v: float, v_imp: float, b: np.ndarray) -> tuple[float,
     velocity v_imp [m/s] (0 when not in contact), the bumper row ``b``.
     Returns (force [N], indentation x_r ≥ 0 [m], updated impact velocity [m/s]; 0 when out of contact).
     """
-    gap = b[_GAP]
-    side = 0.0
-    if x > gap and b[_POS] > 0.0:
-        side = 1.0
-    elif x < -gap and b[_NEG] > 0.0:
-        side = -1.0
-    if side == 0.0:
-        return 0.0, 0.0, 0.0
-    x_r = side * x - gap
-    xd = side * v
-    if v_imp == 0.0:  # a new impact: remember its velocity
-        v_imp = max(abs(xd), _MIN_IMPACT_VELOCITY)
-    n = b[_EXP]
-    elastic = b[_KR] * x_r**n
-    if xd < 0.0:
-        if b[_DAMPED] > 0.0:
-            c_r = 3.0 * (1.0 - b[_CR0] * b[_CR0]) / (2.0 * b[_CR0] * v_imp)  # eq. 2
-            factor = 1.0 + c_r * xd
-            f_r = elastic * factor if factor > 0.0 else 0.0
-        else:
-            f_r = elastic
-    elif x_r > b[_XU]:
-        f_r = b[_KR] * b[_XU] ** n + b[_KRY] * (x_r - b[_XU])
-    else:
-        f_r = elastic
-    return side * f_r, x_r, v_imp
+    return _bumper_core(x, v, v_imp, b.reshape(1, b.shape[0]), 0)
 
 
 @njit(cache=True)
@@ -141,8 +161,7 @@ def device_forces(
         f = 0.0
         cmd = 0.0
         if has_lugre[j]:
-            row = lugre[j]
-            cap = row[_CAP]
+            cap = lugre[j, _CAP]
             if kind == KIND_PASSIVE_ON:
                 cmd = cap
             elif kind == KIND_CLIPPED_LQR:
@@ -153,15 +172,15 @@ def device_forces(
                     else:
                         cmd = cap if fr > 0.0 else -cap
             target = abs(cmd)
-            if target < row[_MIN]:
-                target = row[_MIN]
-            tau = row[_TAU]
+            if target < lugre[j, _MIN]:
+                target = lugre[j, _MIN]
+            tau = lugre[j, _TAU]
             lev = level[j] if tau > 0.0 else target
-            fj, z[j] = lugre_step(z[j], vc[j], lev, row, dt)
+            fj, z[j] = _lugre_core(z[j], vc[j], lev, lugre, j, dt)
             f += fj
             level[j] = target + (lev - target) * math.exp(-dt / tau) if tau > 0.0 else target
         if has_bump[j]:
-            fb, xr, v_imp[j] = bumper_step(xc[j], vc[j], v_imp[j], bump[j])
+            fb, xr, v_imp[j] = _bumper_core(xc[j], vc[j], v_imp[j], bump, j)
             f += fb
             indent[j] = xr
         else:
@@ -192,14 +211,18 @@ def _add_matvec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
 def nonlinear_kernel(
     ad: np.ndarray,
     gf: np.ndarray,
-    out_map: np.ndarray,
-    drive: np.ndarray,
+    gain: np.ndarray,
+    g0: np.ndarray,
+    g1: np.ndarray,
+    u: np.ndarray,
     s0: np.ndarray,
+    n_floors: int,
+    modal: bool,
+    out_map: np.ndarray,
     pair_index: np.ndarray,
     pair_coef: np.ndarray,
     single_index: np.ndarray,
     single_coef: np.ndarray,
-    modal: bool,
     kind: int,
     lugre: np.ndarray,
     has_lugre: np.ndarray,
@@ -214,23 +237,26 @@ def nonlinear_kernel(
 ) -> None:
     """Nonlinear time stepping of a batch of records.
 
-    Coordinates s are either the physical state X (``modal=False``; transition ``ad`` dense) or the
-    real modal coordinates z = T⁻¹ X (``modal=True``; transition given by the 2×2 and 1×1 blocks,
-    ``ad`` unused). Per step k::
+    Coordinates s are the physical state X = [x_s, x_c, ẋ_s, ẋ_c] (``modal=False``: dense transition
+    ``ad``, x_c and ẋ_c read from the state, F_req = −``gain`` X) or the real modal coordinates
+    z = T⁻¹ X (``modal=True``: 2×2/1×1 blocks, y = ``out_map`` z = [x_c; ẋ_c; F_req]). Per step k::
 
-        y_k = out_map s_k             (y = [x_c (nc); ẋ_c (nc); F_req (nc)], F_req only for the LQR)
-        F_k = devices(y_k)            (held over the step)
-        s_{k+1} = Φ s_k + drive_k + gf F_k
+        F_k = devices(x_c, ẋ_c, F_req)                      (held over the step)
+        s_{k+1} = Φ s_k + g0 u_k + g1 u_{k+1} + gf F_k       (exact; FOH loads, ZOH forces)
 
-    Shapes: drive (B, nt-1, N), s0 (B, N), out_map (2nc or 3nc, N), gf (N, nc); outputs states
-    (B, nt, N), forces / commands / indents (B, nt, nc).
+    Shapes: u (B, nt, m) active exogenous inputs, g0/g1 (N, m), gf (N, nc), gain (nc, N) (or (0, N)),
+    s0 (B, N); outputs states (B, nt, N), forces / commands / indents (B, nt, nc).
     """
-    n_rec = drive.shape[0]
-    nt = drive.shape[1] + 1
+    n_rec = u.shape[0]
+    nt = u.shape[1]
     n_s = s0.shape[1]
     nc = gf.shape[1]
-    n_out = out_map.shape[0]
-    y = np.empty(n_out)
+    m = u.shape[2]
+    lqr = kind == KIND_CLIPPED_LQR
+    n = n_floors
+    xc = np.empty(nc)
+    vc = np.empty(nc)
+    y = np.empty(out_map.shape[0])
     z = np.empty(nc)
     level = np.empty(nc)
     v_imp = np.empty(nc)
@@ -243,30 +269,72 @@ def nonlinear_kernel(
         level[:] = level0
         for k in range(nt):
             sk = states[b, k]
-            _matvec(out_map, sk, y)
-            if n_out > 2 * nc:
+            if modal:
+                _matvec(out_map, sk, y)
                 for j in range(nc):
-                    f_req[j] = y[2 * nc + j]
+                    xc[j] = y[j]
+                    vc[j] = y[nc + j]
+                    if lqr:
+                        f_req[j] = y[2 * nc + j]
+            else:
+                for j in range(nc):
+                    xc[j] = sk[n + j]
+                    vc[j] = sk[4 * n + j]
+                if lqr:
+                    _matvec(gain, sk, f_req)
+                    for j in range(nc):
+                        f_req[j] = -f_req[j]
+            fk = forces[b, k]
             device_forces(
-                y[:nc], y[nc : 2 * nc], f_req, kind, lugre, has_lugre, bump, has_bump,
-                z, level, v_imp, dt, forces[b, k], commands[b, k], indents[b, k],
+                xc, vc, f_req, kind, lugre, has_lugre, bump, has_bump,
+                z, level, v_imp, dt, fk, commands[b, k], indents[b, k],
             )  # fmt: skip
             if k == nt - 1:
                 break
             sn = states[b, k + 1]
+            uk = u[b, k]
+            uk1 = u[b, k + 1]
+            for i in range(n_s):
+                q = 0.0
+                for c in range(m):
+                    q += g0[i, c] * uk[c] + g1[i, c] * uk1[c]
+                sn[i] = q
             if modal:
-                q = drive[b, k]
                 for p in range(pair_index.shape[0]):
                     i = pair_index[p]
-                    u = sk[i]
-                    w = sk[i + 1]
-                    sn[i] = pair_coef[p, 0] * u + pair_coef[p, 1] * w + q[i]
-                    sn[i + 1] = pair_coef[p, 2] * u + pair_coef[p, 3] * w + q[i + 1]
+                    a1 = sk[i]
+                    a2 = sk[i + 1]
+                    sn[i] += pair_coef[p, 0] * a1 + pair_coef[p, 1] * a2
+                    sn[i + 1] += pair_coef[p, 2] * a1 + pair_coef[p, 3] * a2
                 for s in range(single_index.shape[0]):
                     i = single_index[s]
-                    sn[i] = single_coef[s] * sk[i] + q[i]
+                    sn[i] += single_coef[s] * sk[i]
             else:
-                _matvec(ad, sk, sn)
-                for i in range(n_s):
-                    sn[i] += drive[b, k, i]
-            _add_matvec(gf, forces[b, k], sn)
+                _add_matvec(ad, sk, sn)
+            _add_matvec(gf, fk, sn)
+
+
+@njit(cache=True)
+def quadratic_rows(
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    data: np.ndarray,
+    states: np.ndarray,
+    offset: int,
+    out: np.ndarray,
+) -> None:
+    """out[b, t] = yᵀ Q y with y = states[b, t, offset : offset + n] and Q in CSR form (n × n).
+
+    Twin: :func:`vfcc.simulate._nonlinear.quadratic_rows_numpy` (scipy.sparse).
+    """
+    n = indptr.shape[0] - 1
+    for b in range(states.shape[0]):
+        for t in range(states.shape[1]):
+            y = states[b, t]
+            total = 0.0
+            for i in range(n):
+                s = 0.0
+                for jj in range(indptr[i], indptr[i + 1]):
+                    s += data[jj] * y[offset + indices[jj]]
+                total += y[offset + i] * s
+            out[b, t] = total

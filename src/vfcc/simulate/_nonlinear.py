@@ -28,6 +28,7 @@ from collections.abc import Hashable, Sequence
 from typing import TypeVar
 
 import numpy as np
+import scipy.sparse
 import xarray as xr
 
 from vfcc._validation import FloatArray, as_float_array
@@ -82,7 +83,7 @@ def _check(model: StructureModel, devices: DeviceSet, controller: Controller) ->
 def simulate_devices_compiled(
     model: StructureModel,
     discrete: DiscreteModel,
-    drive: FloatArray,
+    inputs: FloatArray,
     x0: FloatArray,
     devices: DeviceSet,
     controller: Controller,
@@ -91,32 +92,38 @@ def simulate_devices_compiled(
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """States (B, nt, 6n), device forces, commands and bumper indentations (B, nt, 2n), compiled.
 
-    ``drive`` (B, nt-1, 6n) is the exogenous drive G0 u_k + G1 u_{k+1}; ``a`` (the continuous state
-    matrix), when given, enables the modal coordinates when they are well conditioned.
+    ``inputs`` (B, nt, 1 + 3n) are the exogenous samples u = [a_g, p_w, p_b]; only the columns that are
+    not identically zero are used. With ``a`` (the continuous state matrix) the loop runs in the real
+    modal coordinates when they are well conditioned (else in physical coordinates); without it, in
+    physical coordinates (the default of :func:`simulate_with_devices`: no back-transformation of the
+    whole history is needed, which makes it the faster choice).
     """
     _check(model, devices, controller)
     n, nc = model.n, model.n_nodes
     n_s = 6 * n
-    n_rec, nt1, _ = drive.shape
-    nt = nt1 + 1
+    n_rec, nt, _ = inputs.shape
     lugre, has_l, bump, has_b = devices.tables()
-    select = np.zeros((2 * nc, n_s))
-    select[np.arange(nc), n + np.arange(nc)] = 1.0  # x_c
-    select[nc + np.arange(nc), 4 * n + np.arange(nc)] = 1.0  # ẋ_c
-    rows = [select] if controller.gain is None else [select, -controller.gain]
-    out_map = np.vstack(rows)
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
+    u = np.ascontiguousarray(inputs[:, :, active])
+    g0 = np.ascontiguousarray(discrete.G0[:, active])
+    g1 = np.ascontiguousarray(discrete.G1[:, active])
+    gain = np.zeros((0, n_s)) if controller.gain is None else np.ascontiguousarray(controller.gain)
     form = modal_form(a, discrete) if a is not None else None
     if form is not None:
-        out_map_s = np.ascontiguousarray(out_map @ form.T)
+        select = np.zeros((2 * nc, n_s))
+        select[np.arange(nc), n + np.arange(nc)] = 1.0  # x_c
+        select[nc + np.arange(nc), 4 * n + np.arange(nc)] = 1.0  # ẋ_c
+        out_map = np.vstack([select] if controller.gain is None else [select, -controller.gain])
+        out_map = np.ascontiguousarray(out_map @ form.T)
         gf = np.ascontiguousarray(form.T_inv @ discrete.Gf)
-        drive_s = np.ascontiguousarray(drive @ form.T_inv.T)
+        g0 = np.ascontiguousarray(form.T_inv @ g0)
+        g1 = np.ascontiguousarray(form.T_inv @ g1)
         s0 = np.ascontiguousarray(x0 @ form.T_inv.T)
         pair_index, pair_coef = form.pair_index, form.pair_coef
         single_index, single_coef = form.single_index, form.single_coef
     else:
-        out_map_s = np.ascontiguousarray(out_map)
+        out_map = np.zeros((0, n_s))
         gf = np.ascontiguousarray(discrete.Gf)
-        drive_s = np.ascontiguousarray(drive)
         s0 = np.ascontiguousarray(x0)
         pair_index = np.zeros(0, dtype=np.int64)
         pair_coef = np.zeros((0, 4))
@@ -127,8 +134,8 @@ def simulate_devices_compiled(
     commands = np.zeros((n_rec, nt, nc))
     indents = np.zeros((n_rec, nt, nc))
     dk.nonlinear_kernel(
-        np.ascontiguousarray(discrete.Ad), gf, out_map_s, drive_s, s0,
-        pair_index, pair_coef, single_index, single_coef, form is not None,
+        np.ascontiguousarray(discrete.Ad), gf, gain, g0, g1, u, s0, n, form is not None, out_map,
+        pair_index, pair_coef, single_index, single_coef,
         controller.code, lugre, has_l, bump, has_b, _initial_levels(devices, controller), discrete.dt,
         states, forces, commands, indents,
     )  # fmt: skip
@@ -141,7 +148,7 @@ def simulate_devices_compiled(
 def simulate_devices_numpy(
     model: StructureModel,
     discrete: DiscreteModel,
-    drive: FloatArray,
+    inputs: FloatArray,
     x0: FloatArray,
     devices: DeviceSet,
     controller: Controller,
@@ -149,6 +156,7 @@ def simulate_devices_numpy(
     """Plain-numpy twin of :func:`simulate_devices_compiled` (physical coordinates, records together)."""
     _check(model, devices, controller)
     n, nc = model.n, model.n_nodes
+    drive = np.stack([_kernels.exogenous_drive(discrete.G0, discrete.G1, inputs[b]) for b in range(inputs.shape[0])])
     n_rec, nt1, n_s = drive.shape
     nt = nt1 + 1
     dt = discrete.dt
@@ -200,6 +208,21 @@ def _groups(items: Sequence[_P | None]) -> list[tuple[_P, np.ndarray]]:
     return [(p, np.array(idx)) for p, idx in groups.items()]
 
 
+def quadratic_rows(matrix: FloatArray, states: FloatArray, offset: int) -> FloatArray:
+    """yᵀ Q y for every record and sample, y = states[..., offset : offset + n] (compiled, sparse Q)."""
+    q = scipy.sparse.csr_matrix(matrix)
+    out = np.empty(states.shape[:2])
+    dk.quadratic_rows(q.indptr.astype(np.int64), q.indices.astype(np.int64), q.data, states, offset, out)
+    return out
+
+
+def quadratic_rows_numpy(matrix: FloatArray, states: FloatArray, offset: int) -> FloatArray:
+    """Plain-numpy twin of :func:`quadratic_rows`."""
+    n = matrix.shape[0]
+    y = states[..., offset : offset + n]
+    return np.einsum("bti,ij,btj->bt", y, matrix, y)
+
+
 def energy_histories(
     model: StructureModel,
     state_space: StateSpace,
@@ -210,14 +233,14 @@ def energy_histories(
 ) -> dict[str, FloatArray]:
     """Cumulative energy terms (B, nt) and per-node device work (B, nt, 2n) [J]."""
     n3 = model.n_dof
-    x = states[..., :n3]
     v = states[..., n3:]
-    m, k, c = model.M, model.K, model.C
-    kinetic = 0.5 * np.einsum("btj,ij,bti->bt", v, m, v)
-    strain = 0.5 * np.einsum("btj,ij,bti->bt", x, k, x)
-    e_exo = np.hstack([-(m @ model.E_g)[:, None], model.E_w, model.E_b])  # f_ext = e_exo u
-    p_in = np.einsum("bti,ij,btj->bt", v, e_exo, inputs)
-    p_visc = np.einsum("btj,ij,bti->bt", v, c, v)
+    kinetic = 0.5 * quadratic_rows(model.M, states, n3)
+    strain = 0.5 * quadratic_rows(model.K, states, 0)
+    p_visc = quadratic_rows(model.C, states, n3)
+    e_exo = np.hstack([-(model.M @ model.E_g)[:, None], model.E_w, model.E_b])  # f_ext = e_exo u
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
+    f_ext = inputs[:, :, active] @ e_exo[:, active].T
+    p_in = np.einsum("btj,btj->bt", v, f_ext)
 
     def cumtrapz(p: FloatArray) -> FloatArray:
         out = np.zeros_like(p)
@@ -249,9 +272,9 @@ def simulate_with_devices(
 ) -> xr.Dataset:
     """The nonlinear counterpart of :func:`vfcc.simulate.run.simulate` (same Dataset plus device variables).
 
-    ``controller`` defaults to passive-on. ``method``: ``"auto"``/``"modal"`` compiled loop in modal
-    coordinates when well conditioned (else physical), ``"compiled"`` compiled loop in physical
-    coordinates, ``"numpy"`` the plain-numpy twin.
+    ``controller`` defaults to passive-on. ``method``: ``"auto"``/``"compiled"`` compiled loop in
+    physical coordinates (fastest when whole histories are returned), ``"modal"`` compiled loop in the
+    real modal coordinates (when well conditioned, else physical), ``"numpy"`` the plain-numpy twin.
     """
     from .run import _batch_inputs, response_dataset  # run imports this module lazily
 
@@ -272,18 +295,13 @@ def simulate_with_devices(
     if initial_state is not None:
         x_init = as_float_array("initial_state", initial_state)
         if x_init.shape not in ((n_s,), (n_rec, n_s)):
-            raise ShapeMismatchError(
-                "initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})"
-            )
+            raise ShapeMismatchError("initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})")
         x0[:] = x_init
-    drive = np.ascontiguousarray(
-        np.stack([_kernels.exogenous_drive(discrete.G0, discrete.G1, inputs[b]) for b in range(n_rec)])
-    )
     if method == "numpy":
-        out = simulate_devices_numpy(model, discrete, drive, x0, devices, ctrl)
+        out = simulate_devices_numpy(model, discrete, inputs, x0, devices, ctrl)
     else:
-        a = state_space.A if method in ("auto", "modal") else None
-        out = simulate_devices_compiled(model, discrete, drive, x0, devices, ctrl, a=a)
+        a = state_space.A if method == "modal" else None
+        out = simulate_devices_compiled(model, discrete, inputs, x0, devices, ctrl, a=a)
     states, forces, commands, indents = out
     if not np.all(np.isfinite(states)):
         raise SimulationError("the nonlinear simulation produced non-finite states; reduce dt")
@@ -294,13 +312,16 @@ def simulate_with_devices(
         model, state_space, states, inputs, dt,
         names=names, sources=[exc.source for exc in batch], device_forces=forces,
     )  # fmt: skip
-    node_vars = {"device_force": forces, "command": commands, "bumper_indentation": indents}
     energies = energy_histories(model, state_space, states, inputs, forces, dt)
-    for name, values in node_vars.items():
-        ds[name] = (("record", "time", "node"), values)
-    ds["dissipated_energy"] = (("record", "time", "node"), energies.pop("dissipated_energy"))
-    for name, values in energies.items():
-        ds[name] = (("record", "time"), values)
+    node_dims = ("record", "time", "node")
+    new_vars: dict[str, tuple[tuple[str, ...], FloatArray]] = {
+        "device_force": (node_dims, forces),
+        "command": (node_dims, commands),
+        "bumper_indentation": (node_dims, indents),
+        "dissipated_energy": (node_dims, energies.pop("dissipated_energy")),
+    }
+    new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
+    ds = ds.assign(new_vars)
     for name, (unit, text) in _DEVICE_UNITS.items():
         ds[name].attrs.update(units=unit, long_name=text)
     ds.attrs.update(
