@@ -163,9 +163,7 @@ def test_default_blast_dt_is_converged() -> None:
     setup = paper_case("sac9", "on")
     dt = DEFAULT_TIME_STEPS["blast"]
     runs = [
-        simulate(
-            setup.model, _blast(setup.model, step, 1.2), devices=setup.devices, controller=setup.controller
-        )
+        simulate(setup.model, _blast(setup.model, step, 1.2), devices=setup.devices, controller=setup.controller)
         for step in (dt, dt / 2)
     ]
     change = np.abs(_peaks(runs[0]) - _peaks(runs[1])) / _peaks(runs[1])
@@ -183,9 +181,7 @@ def test_stiff_conventional_connectors_move_with_the_floor() -> None:
         ds = simulate(model, rec, devices=DeviceSet.uniform(6), controller=Controller.passive_off())
         xc = np.abs(ds.cladding_displacement.values[0]).max(axis=0)
         # quasi-static: x_c = −m_node × (absolute acceleration of the node's support) / k
-        support = np.concatenate(
-            [ds.ground_acceleration.values[0][:, None], ds.floor_acceleration.values[0]], axis=1
-        )
+        support = np.concatenate([ds.ground_acceleration.values[0][:, None], ds.floor_acceleration.values[0]], axis=1)
         node_floor = ds.node_floor.values
         estimate = 1e4 * np.abs(support[:, node_floor]).max(axis=0) / k
         np.testing.assert_allclose(xc, estimate, rtol=0.15)  # higher-mode content of the floors
@@ -197,9 +193,7 @@ def test_stiff_conventional_connectors_move_with_the_floor() -> None:
 
 def test_lqr_commands_obey_eq36() -> None:
     setup = paper_case("sac9", "lqr")
-    ds = simulate(
-        setup.model, synthetic_motion(8, duration=6.0), devices=setup.devices, controller=setup.controller
-    )
+    ds = simulate(setup.model, synthetic_motion(8, duration=6.0), devices=setup.devices, controller=setup.controller)
     cmd = ds.command.values
     v = ds.cladding_velocity.values
     assert np.all(np.abs(cmd) <= 27.2e3 * (1 + 1e-12))
@@ -209,9 +203,7 @@ def test_lqr_commands_obey_eq36() -> None:
 
 def test_device_force_bounded_by_static_level_on() -> None:
     setup = paper_case("sac9", "on", bumper=False)
-    ds = simulate(
-        setup.model, synthetic_motion(9, duration=6.0), devices=setup.devices, controller=setup.controller
-    )
+    ds = simulate(setup.model, synthetic_motion(9, duration=6.0), devices=setup.devices, controller=setup.controller)
     assert float(np.abs(ds.device_force).max()) <= 1.3 * 27.2e3 * 1.05
 
 
@@ -222,3 +214,24 @@ def test_devices_of_wrong_size_raise() -> None:
     bumper = BumperParameters(gap=0.3, thickness=0.15, stiffness=1e9)
     with pytest.raises(ShapeMismatchError, match="bumpers"):
         DeviceSet(friction=(LUGRE,) * 3, bumpers=(bumper,) * 2)
+
+
+def test_energy_kernel_matches_numpy_twin() -> None:
+    from vfcc.simulate._nonlinear import energy_histories, energy_histories_numpy
+    from vfcc.simulate.run import _batch_inputs
+
+    setup = paper_case("sac9", "lqr")
+    recs = [synthetic_motion(10, duration=2.0), synthetic_motion(11, duration=2.0)]
+    ds = simulate(setup.model, recs, devices=setup.devices, controller=setup.controller)
+    n = setup.model.n
+    states = np.concatenate(
+        [ds.floor_displacement.values, ds.cladding_displacement.values, np.zeros_like(ds.floor_displacement.values),
+         ds.cladding_velocity.values], axis=2,
+    )  # fmt: skip
+    states[:, :, 3 * n : 4 * n] = np.random.default_rng(0).normal(size=states[:, :, 3 * n : 4 * n].shape)
+    _, inputs = _batch_inputs(setup.model, recs, None)
+    forces = ds.device_force.values
+    a = energy_histories(setup.model, states, inputs, forces, 0.002)
+    b = energy_histories_numpy(setup.model, states, inputs, forces, 0.002)
+    for name in a:
+        np.testing.assert_allclose(a[name], b[name], rtol=1e-10, atol=1e-9 * np.abs(b[name]).max())

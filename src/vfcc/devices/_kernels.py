@@ -338,3 +338,69 @@ def quadratic_rows(
                     s += data[jj] * y[offset + indices[jj]]
                 total += y[offset + i] * s
             out[b, t] = total
+
+
+@njit(cache=True)
+def energy_kernel(
+    states: np.ndarray,
+    m_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
+    k_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
+    c_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
+    f_ext: np.ndarray,
+    forces: np.ndarray,
+    n_floors: int,
+    dt: float,
+    kinetic: np.ndarray,
+    strain: np.ndarray,
+    viscous: np.ndarray,
+    work_in: np.ndarray,
+    device_work: np.ndarray,
+) -> None:
+    """Energy histories of a batch (see :func:`vfcc.simulate._nonlinear.energy_histories_numpy`).
+
+    kinetic ½ vᵀMv, strain ½ xᵀKx, cumulative trapezoidal ∫vᵀCv dt and ∫vᵀ f_ext dt, and per-node
+    cumulative device work Σ F_k (x_c,k+1 − x_c,k) (exact for forces held over each step).
+    """
+    n3 = 3 * n_floors
+    nc = forces.shape[2]
+    m_ptr, m_idx, m_val = m_csr
+    k_ptr, k_idx, k_val = k_csr
+    c_ptr, c_idx, c_val = c_csr
+    for b in range(states.shape[0]):
+        p_prev_v = 0.0
+        p_prev_in = 0.0
+        for t in range(states.shape[1]):
+            e_k = 0.0
+            e_s = 0.0
+            p_v = 0.0
+            p_in = 0.0
+            for i in range(n3):
+                vi = states[b, t, n3 + i]
+                s_m = 0.0
+                for jj in range(m_ptr[i], m_ptr[i + 1]):
+                    s_m += m_val[jj] * states[b, t, n3 + m_idx[jj]]
+                s_c = 0.0
+                for jj in range(c_ptr[i], c_ptr[i + 1]):
+                    s_c += c_val[jj] * states[b, t, n3 + c_idx[jj]]
+                s_k = 0.0
+                for jj in range(k_ptr[i], k_ptr[i + 1]):
+                    s_k += k_val[jj] * states[b, t, k_idx[jj]]
+                e_k += vi * s_m
+                p_v += vi * s_c
+                e_s += states[b, t, i] * s_k
+                p_in += vi * f_ext[b, t, i]
+            kinetic[b, t] = 0.5 * e_k
+            strain[b, t] = 0.5 * e_s
+            if t == 0:
+                viscous[b, 0] = 0.0
+                work_in[b, 0] = 0.0
+                for j in range(nc):
+                    device_work[b, 0, j] = 0.0
+            else:
+                viscous[b, t] = viscous[b, t - 1] + 0.5 * (p_v + p_prev_v) * dt
+                work_in[b, t] = work_in[b, t - 1] + 0.5 * (p_in + p_prev_in) * dt
+                for j in range(nc):
+                    dx = states[b, t, n_floors + j] - states[b, t - 1, n_floors + j]
+                    device_work[b, t, j] = device_work[b, t - 1, j] + forces[b, t - 1, j] * dx
+            p_prev_v = p_v
+            p_prev_in = p_in

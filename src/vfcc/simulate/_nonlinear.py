@@ -38,7 +38,7 @@ from vfcc.devices.bumper import MIN_IMPACT_VELOCITY, indentation, rubber_force
 from vfcc.devices.connectors import DeviceSet
 from vfcc.devices.lugre import actuator_update, clamp_level, lugre_force, lugre_update
 from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
-from vfcc.structure.model import StateSpace, StructureModel
+from vfcc.structure.model import StructureModel
 
 from . import _kernels
 from .discretize import DiscreteModel, discretize
@@ -208,39 +208,58 @@ def _groups(items: Sequence[_P | None]) -> list[tuple[_P, np.ndarray]]:
     return [(p, np.array(idx)) for p, idx in groups.items()]
 
 
-def quadratic_rows(matrix: FloatArray, states: FloatArray, offset: int) -> FloatArray:
-    """yᵀ Q y for every record and sample, y = states[..., offset : offset + n] (compiled, sparse Q)."""
+def _csr(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     q = scipy.sparse.csr_matrix(matrix)
-    out = np.empty(states.shape[:2])
-    dk.quadratic_rows(q.indptr.astype(np.int64), q.indices.astype(np.int64), q.data, states, offset, out)
-    return out
+    return q.indptr.astype(np.int64), q.indices.astype(np.int64), np.asarray(q.data, dtype=np.float64)
 
 
-def quadratic_rows_numpy(matrix: FloatArray, states: FloatArray, offset: int) -> FloatArray:
-    """Plain-numpy twin of :func:`quadratic_rows`."""
-    n = matrix.shape[0]
-    y = states[..., offset : offset + n]
-    return np.einsum("bti,ij,btj->bt", y, matrix, y)
+def _external_forces(model: StructureModel, inputs: FloatArray) -> FloatArray:
+    """f_ext = −M E_g a_g + E_w p_w + E_b p_b for every sample (B, nt, 3n) [N]."""
+    e_exo = np.hstack([-(model.M @ model.E_g)[:, None], model.E_w, model.E_b])
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
+    return np.ascontiguousarray(inputs[:, :, active] @ e_exo[:, active].T)
 
 
 def energy_histories(
     model: StructureModel,
-    state_space: StateSpace,
     states: FloatArray,
     inputs: FloatArray,
     forces: FloatArray,
     dt: float,
 ) -> dict[str, FloatArray]:
-    """Cumulative energy terms (B, nt) and per-node device work (B, nt, 2n) [J]."""
+    """Cumulative energy terms (B, nt) and per-node device work (B, nt, 2n) [J] (compiled)."""
+    n_rec, nt, _ = states.shape
+    out = {name: np.empty((n_rec, nt)) for name in ("kinetic", "strain", "viscous", "input")}
+    work = np.empty_like(forces)
+    dk.energy_kernel(
+        np.ascontiguousarray(states), _csr(model.M), _csr(model.K), _csr(model.C),
+        _external_forces(model, inputs), np.ascontiguousarray(forces), model.n, dt,
+        out["kinetic"], out["strain"], out["viscous"], out["input"], work,
+    )  # fmt: skip
+    return {
+        "input_energy": out["input"],
+        "kinetic_energy": out["kinetic"],
+        "strain_energy": out["strain"],
+        "viscous_energy": out["viscous"],
+        "dissipated_energy": work,
+    }
+
+
+def energy_histories_numpy(
+    model: StructureModel,
+    states: FloatArray,
+    inputs: FloatArray,
+    forces: FloatArray,
+    dt: float,
+) -> dict[str, FloatArray]:
+    """Plain-numpy twin of :func:`energy_histories`."""
     n3 = model.n_dof
+    x = states[..., :n3]
     v = states[..., n3:]
-    kinetic = 0.5 * quadratic_rows(model.M, states, n3)
-    strain = 0.5 * quadratic_rows(model.K, states, 0)
-    p_visc = quadratic_rows(model.C, states, n3)
-    e_exo = np.hstack([-(model.M @ model.E_g)[:, None], model.E_w, model.E_b])  # f_ext = e_exo u
-    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
-    f_ext = inputs[:, :, active] @ e_exo[:, active].T
-    p_in = np.einsum("btj,btj->bt", v, f_ext)
+    kinetic = 0.5 * np.einsum("bti,ij,btj->bt", v, model.M, v)
+    strain = 0.5 * np.einsum("bti,ij,btj->bt", x, model.K, x)
+    p_visc = np.einsum("bti,ij,btj->bt", v, model.C, v)
+    p_in = np.einsum("btj,btj->bt", v, _external_forces(model, inputs))
 
     def cumtrapz(p: FloatArray) -> FloatArray:
         out = np.zeros_like(p)
@@ -312,7 +331,7 @@ def simulate_with_devices(
         model, state_space, states, inputs, dt,
         names=names, sources=[exc.source for exc in batch], device_forces=forces,
     )  # fmt: skip
-    energies = energy_histories(model, state_space, states, inputs, forces, dt)
+    energies = (energy_histories_numpy if method == "numpy" else energy_histories)(model, states, inputs, forces, dt)
     node_dims = ("record", "time", "node")
     new_vars: dict[str, tuple[tuple[str, ...], FloatArray]] = {
         "device_force": (node_dims, forces),
