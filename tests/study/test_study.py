@@ -1,0 +1,193 @@
+"""The paper's study: a reduced end-to-end run, and the reproduction targets against Tables 3–5."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+from vfcc import G
+from vfcc.cli import app
+from vfcc.errors import InvalidInputError, UnknownPresetError
+from vfcc.study.cases import CaseBuilder, ConnectionParameters, resolve_case_name
+from vfcc.study.paper_tables import paper_index, paper_response
+from vfcc.study.report import write_report
+from vfcc.study.runner import StudyConfig, run_study
+
+QUICK = dict(
+    buildings=("sac9",),
+    record_duration=6.0,
+    synthetic_duration=6.0,
+    wind_duration=10.0,
+    blast_duration=1.0,
+    sensitivity=True,
+)
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
+    out = tmp_path_factory.mktemp("study")
+    result = run_study(StudyConfig(**QUICK))  # type: ignore[arg-type]
+    return write_report(result, out), result
+
+
+def test_reduced_study_writes_every_output_and_they_parse(quick_report: tuple[Path, object]) -> None:
+    report, _ = quick_report
+    out = report.parent
+    tables = sorted((out / "tables").glob("*.csv"))
+    names = {p.stem for p in tables}
+    assert {"table1_records", "table2_connection", "table3_sac9", "table5_indices", "findings"} <= names
+    for csv in tables:
+        df = pd.read_csv(csv)
+        assert len(df) > 0
+        assert csv.with_suffix(".md").read_text().count("|") > 4
+    t3 = pd.read_csv(out / "tables" / "table3_sac9.csv")
+    assert len(t3) == 3 * 7 + 2  # wind and EQ1–EQ6 × 3 cases, blast × 2
+    for png in (out / "figures").glob("*.png"):
+        assert matplotlib.image.imread(png).ndim == 3
+    stems = {p.stem.split("_")[0] for p in (out / "figures").glob("*.png")}
+    assert {"figure2", "figure5", "figure6", "figure8"} <= stems
+    histories = sorted((out / "histories").glob("*.nc"))
+    assert len(histories) == 23
+    with xr.open_dataset(out / "histories" / "sac9_EQ5_LQR.nc") as ds:
+        assert ds["drift_ratio"].attrs["units"] == "1" and "device_force" in ds
+    html = report.read_text()
+    assert "<table" in html and "data:image/png;base64," in html
+    for href in re.findall(r'href="([^"]+)"', html):
+        assert (out / href).exists(), href
+    for src in re.findall(r'src="([^"]+)"', html):
+        assert src.startswith("data:image/png;base64,")
+
+
+def test_report_states_assumptions_sources_and_runtime(quick_report: tuple[Path, object]) -> None:
+    report, _ = quick_report
+    html = report.read_text()
+    assert "synthetic" in html  # no record folder: the report says the motions were synthetic
+    assert "Assumptions used" in html and "wind_duration" in html and "bumper unloading" in html
+    assert "I-4" in html and "Total runtime" in html
+
+
+def test_indices_follow_eq_39_40(quick_report: tuple[Path, object]) -> None:
+    report, result = quick_report
+    t5 = pd.read_csv(report.parent / "tables" / "table5_indices.csv")
+    run = result.run("sac9", "EQ2")  # type: ignore[attr-defined]
+    un, lqr = run.peaks["UN"], run.peaks["LQR"]
+    row = t5[(t5.hazard == "EQ2") & (t5.case == "LQR")].iloc[0]
+    assert row["J1 [%]"] == pytest.approx(100 * (1 - lqr["drift"] / un["drift"]))
+    assert row["J2 [%]"] == pytest.approx(100 * (1 - lqr["accel"] / un["accel"]))
+
+
+def test_reproduce_command_quick(tmp_path: Path) -> None:
+    result = CliRunner().invoke(
+        app,
+        ["reproduce", "--out", str(tmp_path), "--building", "sac9", "--wind-duration", "5",
+         "--record-duration", "3", "--no-histories"],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "report.html").exists()
+    assert "synthetic" in result.output  # says it ran without records
+
+
+def test_bad_study_inputs_are_typed_errors(tmp_path: Path) -> None:
+    with pytest.raises(UnknownPresetError, match="unknown building preset 'sac3'"):
+        StudyConfig(buildings=("sac3",))
+    with pytest.raises(UnknownPresetError, match="unknown hazard 'EQ7'"):
+        StudyConfig(hazards=("EQ7",))
+    with pytest.raises(InvalidInputError, match="record_dir"):
+        StudyConfig(record_dir=tmp_path / "missing")
+    with pytest.raises(InvalidInputError, match=r"wind_duration = -1\.0"):
+        StudyConfig(wind_duration=-1.0)
+    with pytest.raises(UnknownPresetError, match="unknown case 'pid'"):
+        resolve_case_name("pid")
+    bad = ConnectionParameters(k_ce=8e5, capacity=2e4, spacing=0.3, gap=0.4, thickness=0.1, bumper_stiffness=1e9)
+    with pytest.raises(InvalidInputError, match=r"gap = 0\.4 .*l_cr < l_c"):
+        CaseBuilder("sac9", bad)
+    result = CliRunner().invoke(app, ["reproduce", "--out", str(tmp_path), "--building", "sac3"])
+    assert result.exit_code == 2 and "--building" in result.output
+
+
+# ---------------------------------------------------------------- reproduction against the paper
+@pytest.fixture(scope="module")
+def eq5_and_blast(ground_motion_dir: Path) -> object:
+    return run_study(
+        StudyConfig(hazards=("Blast", "EQ5"), record_dir=ground_motion_dir, save_histories=False, sensitivity=False)
+    )
+
+
+@pytest.mark.parametrize("building", ["sac9", "sac20"])
+def test_eq5_with_its_own_record_reproduces_tables_3_4_drift(eq5_and_blast: object, building: str) -> None:
+    run = eq5_and_blast.run(building, "EQ5")  # type: ignore[attr-defined]
+    assert run.source == "record"
+    for case in ("UN", "ON", "LQR"):
+        drift = 100 * run.peaks[case]["drift"]
+        assert drift == pytest.approx(paper_response(building, "EQ5", case, "drift"), rel=0.20), case
+
+
+@pytest.mark.parametrize(
+    "building",
+    [
+        pytest.param(
+            "sac9",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="J1 = 36.3 % vs Table 5's 25.5 % (10.8 points): UN drift is 16 % above Table 3 while "
+                "LQR matches within 3 %; CHY093-N at the paper's SF 1.67 (the design-spectrum SF of this "
+                "component is 2.21, SOURCES.md), so the paper's 9-story record or scaling likely differs",
+            ),
+        ),
+        "sac20",
+    ],
+)
+def test_eq5_lqr_j1_within_10_points_of_table_5(eq5_and_blast: object, building: str) -> None:
+    run = eq5_and_blast.run(building, "EQ5")  # type: ignore[attr-defined]
+    un, lqr = run.peaks["UN"], run.peaks["LQR"]
+    j1 = 100 * (1 - lqr["drift"] / un["drift"])  # eq. 39
+    assert abs(j1 - paper_index(building, "EQ5", "LQR", "J1")) < 10.0  # type: ignore[operator]
+
+
+@pytest.mark.parametrize("building", ["sac9", "sac20"])
+def test_blast_cladding_displacement_reproduces_tables_3_4(eq5_and_blast: object, building: str) -> None:
+    run = eq5_and_blast.run(building, "Blast")  # type: ignore[attr-defined]
+    l_c_max = run.peaks["ON"]["cladding"]
+    assert l_c_max == pytest.approx(paper_response(building, "Blast", "ON", "cladding"), rel=0.10)
+    # it sits near l_cr + x_r,max (the bumper stops the panel)
+    conn = eq5_and_blast.connections[building]  # type: ignore[attr-defined]
+    assert l_c_max == pytest.approx(conn.gap + run.peaks["ON"]["bumper"], rel=1e-3)
+
+
+def test_blast_20_story_acceleration_and_j2(eq5_and_blast: object) -> None:
+    """Table 4: ON blast acceleration 0.20 g, J2 = 94.8 % (the 9-story values do not reproduce; see the
+    report's sensitivity table and the issue note)."""
+    run = eq5_and_blast.run("sac20", "Blast")  # type: ignore[attr-defined]
+    accel_on = run.peaks["ON"]["accel"] / G
+    assert accel_on == pytest.approx(0.20, rel=0.35)
+    j2 = 1 - run.peaks["ON"]["accel"] / run.peaks["UN"]["accel"]
+    assert j2 > 0.80
+
+
+def test_lqr_beats_on_and_does_not_amplify_under_eq5(eq5_and_blast: object) -> None:
+    for building in ("sac9", "sac20"):
+        p = eq5_and_blast.run(building, "EQ5").peaks  # type: ignore[attr-defined]
+        assert p["LQR"]["drift"] < p["ON"]["drift"] <= p["UN"]["drift"] * 1.001
+        assert p["LQR"]["accel"] <= p["UN"]["accel"]
+        assert max(p["ON"]["cladding"], p["LQR"]["cladding"]) < get_l_c(building)
+
+
+def get_l_c(building: str) -> float:
+    from vfcc.structure import get_preset
+
+    return get_preset(building).paper.l_c
+
+
+def test_paper_table_lookup_against_printed_cells() -> None:
+    assert paper_response("sac9", "EQ3", "LQR", "drift") == 0.50
+    assert paper_response("sac20", "Wind", "UN", "accel") == 0.039
+    assert paper_response("sac9", "Blast", "LQR", "drift") is None
+    assert paper_index("sac20", "EQ1", "LQR", "J2") == 37.6
+    assert np.isnan(float("nan"))
