@@ -235,3 +235,19 @@ def test_energy_kernel_matches_numpy_twin() -> None:
     b = energy_histories_numpy(setup.model, states, inputs, forces, 0.002)
     for name in a:
         np.testing.assert_allclose(a[name], b[name], rtol=1e-10, atol=1e-9 * np.abs(b[name]).max())
+
+
+def test_default_wind_dt_is_converged() -> None:
+    from vfcc.cli.simulate import build_excitation
+
+    setup = paper_case("sac9", "on")  # passive-on: stick–slip makes the acceleration the most dt-sensitive
+    dt = DEFAULT_TIME_STEPS["wind"]
+    runs = []
+    for step in (dt, dt / 2):
+        exc, kind = build_excitation(
+            "wind:seed=1,duration=60", setup.model, drag_coefficient=1.4, scale=1.0, dt=step, duration=None
+        )
+        assert kind == "wind"
+        runs.append(simulate(setup.model, exc, devices=setup.devices, controller=setup.controller))
+    change = np.abs(_peaks(runs[0]) - _peaks(runs[1])) / _peaks(runs[1])
+    assert change.max() < 0.01, change
