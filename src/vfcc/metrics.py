@@ -25,9 +25,7 @@ _ENERGY_VARIABLES = ("input_energy", "kinetic_energy", "strain_energy", "viscous
 
 def _require(ds: xr.Dataset, name: str) -> xr.DataArray:
     if name not in ds:
-        raise InvalidInputError(
-            "dataset", f"variables {sorted(map(str, ds.data_vars))}", f"a dataset with {name!r}"
-        )
+        raise InvalidInputError("dataset", f"variables {sorted(map(str, ds.data_vars))}", f"a dataset with {name!r}")
     return ds[name]
 
 

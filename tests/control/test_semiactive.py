@@ -44,9 +44,7 @@ def test_controller_commands() -> None:
     x = np.zeros(12)
     x[-n_nodes:] = [0.01, -0.01, 1.0, 0.0]
     cap = np.full(n_nodes, F_CP)
-    np.testing.assert_allclose(
-        Controller.clipped_lqr(gain).command(state=x, capacity=cap), [1.0, -1.0, 10.0, 0.0]
-    )
+    np.testing.assert_allclose(Controller.clipped_lqr(gain).command(state=x, capacity=cap), [1.0, -1.0, 10.0, 0.0])
     np.testing.assert_allclose(Controller.passive_on().command(state=x, capacity=cap), cap)
     np.testing.assert_allclose(Controller.passive_off().command(state=x, capacity=cap), 0.0)
 

@@ -105,9 +105,7 @@ def _impact(b: BumperParameters, mass: float, v0: float) -> float:
 
     leave.terminal = True  # type: ignore[attr-defined]
     leave.direction = -1  # type: ignore[attr-defined]
-    sol = scipy.integrate.solve_ivp(
-        rhs, (0.0, 10.0), [1e-14, v0], events=leave, rtol=1e-11, atol=1e-13, max_step=1e-4
-    )
+    sol = scipy.integrate.solve_ivp(rhs, (0.0, 10.0), [1e-14, v0], events=leave, rtol=1e-11, atol=1e-13, max_step=1e-4)
     assert sol.status == 1
     return -float(sol.y_events[0][0][1])
 
@@ -129,9 +127,7 @@ def test_elastic_unloading_returns_all_energy() -> None:
 
 
 def test_from_material_eq3() -> None:
-    b = BumperParameters.from_material(
-        gap=0.3, thickness=0.15, area=0.04, material_stiffness=40e6, rate_factor=1.2
-    )
+    b = BumperParameters.from_material(gap=0.3, thickness=0.15, area=0.04, material_stiffness=40e6, rate_factor=1.2)
     assert b.stiffness == pytest.approx(1.2 * 40e6 * 0.04 * 0.15**-2.65, rel=1e-13)
 
 

@@ -137,9 +137,7 @@ motion = st.lists(
 
 @settings(max_examples=150, deadline=None)
 @given(steps=motion, z0=st.floats(-1.0, 1.0), decay=st.booleans())
-def test_friction_never_injects_energy(
-    steps: list[tuple[float, float, float]], z0: float, decay: bool
-) -> None:
+def test_friction_never_injects_energy(steps: list[tuple[float, float, float]], z0: float, decay: bool) -> None:
     """Per step, work done on the device minus the change of bristle energy is ≥ 0 (power ≤ 0)."""
     p = params() if decay else params(bristle_damping_ratio=0.0)
     z = z0 * p.capacity / p.sigma0

@@ -129,12 +129,8 @@ def paper_case(
         w = paper_weights(preset.name, n_stories=n) if weights is None else weights
         w.check_sizes(n_states=6 * n, n_inputs=2 * n)
         ss = model.state_space()
-        controller = Controller.clipped_lqr(
-            lqr_gain(A=ss.A, B=ss.B_f, state_weight=w.state, input_weight=w.input)
-        )
+        controller = Controller.clipped_lqr(lqr_gain(A=ss.A, B=ss.B_f, state_weight=w.state, input_weight=w.input))
     text = f"{name.upper()}: LuGre F_cp = {f_cp / 1e3:.1f} kN per connection, " + (
-        f"bumper l_cr = {bump.gap} m, l_r = {bump.thickness} m, {unloading} unloading"
-        if bump
-        else "no bumper"
+        f"bumper l_cr = {bump.gap} m, l_r = {bump.thickness} m, {unloading} unloading" if bump else "no bumper"
     )
     return CaseSetup(name=name, model=model, devices=devices, controller=controller, description=text)

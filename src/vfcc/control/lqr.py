@@ -80,9 +80,7 @@ class LQRWeights:
         check_weight_sizes(self.state, self.input, n_states=n_states, n_inputs=n_inputs)
 
 
-def check_weight_sizes(
-    state_weight: ArrayLike, input_weight: ArrayLike, *, n_states: int, n_inputs: int
-) -> None:
+def check_weight_sizes(state_weight: ArrayLike, input_weight: ArrayLike, *, n_states: int, n_inputs: int) -> None:
     """Check the shapes of R_x (n_states × n_states) and R_f (n_inputs × n_inputs)."""
     rx = np.asarray(state_weight)
     rf = np.asarray(input_weight)
@@ -149,9 +147,7 @@ def lqr_gain(*, A: ArrayLike, B: ArrayLike, state_weight: ArrayLike, input_weigh
         raise InvalidInputError("input_weight (R_f)", "non-symmetric matrix", "a symmetric matrix")
     eig_r = np.linalg.eigvalsh(r)
     if eig_r.min() <= 0:
-        raise InvalidInputError(
-            "input_weight (R_f)", f"smallest eigenvalue {eig_r.min():g}", "positive definite"
-        )
+        raise InvalidInputError("input_weight (R_f)", f"smallest eigenvalue {eig_r.min():g}", "positive definite")
     try:
         p = scipy.linalg.solve_continuous_are(a, b, q, r)
     except (np.linalg.LinAlgError, ValueError) as exc:

@@ -118,9 +118,7 @@ class BumperParameters:
             raise InvalidInputError("sides", self.sides, "'both', 'positive' or 'negative'")
 
     @classmethod
-    def from_spacing(
-        cls, *, spacing: float, gap: float, stiffness: float, **options: object
-    ) -> BumperParameters:
+    def from_spacing(cls, *, spacing: float, gap: float, stiffness: float, **options: object) -> BumperParameters:
         """Bumper from the structure–cladding spacing l_c and the gap l_cr; l_r = l_c − l_cr [m]."""
         l_c = positive_float("spacing", spacing, unit="m (structure–cladding spacing l_c)")
         l_cr = positive_float("gap", gap, unit="m (cladding–rubber distance l_cr)")

@@ -42,9 +42,7 @@ class DeviceSet:
         if not fr:
             raise InvalidInputError("friction", [], "one entry (LuGreParameters or None) per node")
         if len(fr) != len(bu):
-            raise ShapeMismatchError(
-                "bumpers", f"{len(bu)} entries", f"one per node, like friction ({len(fr)})"
-            )
+            raise ShapeMismatchError("bumpers", f"{len(bu)} entries", f"one per node, like friction ({len(fr)})")
         for i, p in enumerate(fr):
             if p is not None and not isinstance(p, LuGreParameters):
                 raise InvalidInputError(f"friction[{i}]", p, "LuGreParameters or None")

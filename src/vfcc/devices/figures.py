@@ -115,7 +115,5 @@ def figure_2(
     for ax in (ax_x, ax_v):
         ax.grid(True, alpha=0.3)
     ax_x.legend(fontsize="small")
-    fig.suptitle(
-        f"LuGre VFCC under {amplitude * 1e3:g} mm, {frequency:g} Hz harmonic motion (ASSUMED parameters)"
-    )
+    fig.suptitle(f"LuGre VFCC under {amplitude * 1e3:g} mm, {frequency:g} Hz harmonic motion (ASSUMED parameters)")
     return fig

@@ -265,18 +265,12 @@ def lugre_step_dissipation(
     small = rate * dt < 1e-12
     safe_rate = np.where(small, 1.0, rate)
     integral_z = np.where(small, zz * dt, z_ss * dt + (zz - z_ss) * (-np.expm1(-rate * dt)) / safe_rate)
-    work = (
-        s0 * v * integral_z
-        + _sigma1_of_v(s1, v, parameters) * v * (z_new - zz)
-        + parameters.sigma2 * v**2 * dt
-    )
+    work = s0 * v * integral_z + _sigma1_of_v(s1, v, parameters) * v * (z_new - zz) + parameters.sigma2 * v**2 * dt
     stored = 0.5 * s0 * (z_new**2 - zz**2)
     return work, work - stored
 
 
-def actuator_update(
-    level: ArrayLike, command: ArrayLike, parameters: LuGreParameters, *, dt: float
-) -> FloatArray:
+def actuator_update(level: ArrayLike, command: ArrayLike, parameters: LuGreParameters, *, dt: float) -> FloatArray:
     """Kinetic level after one step of the first-order actuator (exact for a held command) [N]."""
     target = clamp_level(command, parameters)
     tau = parameters.actuator_time_constant
