@@ -14,7 +14,7 @@ fails for singular A and loses accuracy for stiff connectors. The paper's eq. 33
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -45,6 +45,7 @@ class DiscreteModel:
     G1: FloatArray
     Gf: FloatArray
     dt: float
+    _cache: dict[object, object] = field(default_factory=dict, repr=False, compare=False)
 
 
 def foh_zoh_matrices(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -81,11 +82,25 @@ def discretize(
         False are known to be zero, get zero matrices and cost nothing. Default: all active.
     include_devices:
         Compute the device-force matrix ``Gf`` (not needed for purely linear runs; zeros otherwise).
+
+    The result is memoised on ``state_space`` (the same model and step are discretised once).
     """
     dt = positive_float("dt", dt, unit="s")
     b_exo = np.hstack([state_space.B_g, state_space.B_w, state_space.B_b])
     n_states, m = b_exo.shape
     mask = np.ones(m, dtype=bool) if active_inputs is None else np.asarray(active_inputs, dtype=bool)
+    key = ("discrete", dt, mask.tobytes(), bool(include_devices))
+    cached = state_space._cache.get(key)
+    if cached is None:
+        cached = _discretize(state_space, dt, b_exo, mask, include_devices)
+        state_space._cache[key] = cached
+    return cached  # type: ignore[return-value]
+
+
+def _discretize(
+    state_space: StateSpace, dt: float, b_exo: FloatArray, mask: np.ndarray, include_devices: bool
+) -> DiscreteModel:
+    n_states, m = b_exo.shape
     g0 = np.zeros((n_states, m))
     g1 = np.zeros((n_states, m))
     if mask.any():

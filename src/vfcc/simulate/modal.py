@@ -37,7 +37,18 @@ class ModalForm:
 
 
 def modal_form(a: FloatArray, discrete: DiscreteModel) -> ModalForm | None:
-    """Block-diagonal form of ``discrete`` (from continuous ``a``), or None when ill-conditioned."""
+    """Block-diagonal form of ``discrete`` (from continuous ``a``), or None when ill-conditioned.
+
+    Memoised on ``discrete`` (which is itself memoised per model and step).
+    """
+    cached = discrete._cache.get("modal")
+    if cached is None or cached[0] is not a:  # type: ignore[index]
+        cached = (a, _modal_form(a, discrete))
+        discrete._cache["modal"] = cached
+    return cached[1]  # type: ignore[index]
+
+
+def _modal_form(a: FloatArray, discrete: DiscreteModel) -> ModalForm | None:
     try:
         w, v = scipy.linalg.eig(a)
         wr, vr = scipy.linalg.cdf2rdf(w, v)

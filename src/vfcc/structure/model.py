@@ -45,6 +45,7 @@ class StateSpace:
     B_w: FloatArray
     B_b: FloatArray
     B_f: FloatArray
+    _cache: dict[object, object] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def n_states(self) -> int:
