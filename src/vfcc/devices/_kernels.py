@@ -346,7 +346,8 @@ def energy_kernel(
     m_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
     k_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
     c_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
-    f_ext: np.ndarray,
+    u: np.ndarray,
+    e_exo: np.ndarray,
     forces: np.ndarray,
     n_floors: int,
     dt: float,
@@ -358,11 +359,13 @@ def energy_kernel(
 ) -> None:
     """Energy histories of a batch (see :func:`vfcc.simulate._nonlinear.energy_histories_numpy`).
 
-    kinetic ½ vᵀMv, strain ½ xᵀKx, cumulative trapezoidal ∫vᵀCv dt and ∫vᵀ f_ext dt, and per-node
+    kinetic ½ vᵀMv, strain ½ xᵀKx, cumulative trapezoidal ∫vᵀCv dt and ∫vᵀ f_ext dt with
+    f_ext = ``e_exo`` u (u: (B, nt, m) active exogenous inputs, e_exo: (3n, m)), and per-node
     cumulative device work Σ F_k (x_c,k+1 − x_c,k) (exact for forces held over each step).
     """
     n3 = 3 * n_floors
     nc = forces.shape[2]
+    m = u.shape[2]
     m_ptr, m_idx, m_val = m_csr
     k_ptr, k_idx, k_val = k_csr
     c_ptr, c_idx, c_val = c_csr
@@ -385,10 +388,13 @@ def energy_kernel(
                 s_k = 0.0
                 for jj in range(k_ptr[i], k_ptr[i + 1]):
                     s_k += k_val[jj] * states[b, t, k_idx[jj]]
+                f_i = 0.0
+                for c in range(m):
+                    f_i += e_exo[i, c] * u[b, t, c]
                 e_k += vi * s_m
                 p_v += vi * s_c
                 e_s += states[b, t, i] * s_k
-                p_in += vi * f_ext[b, t, i]
+                p_in += vi * f_i
             kinetic[b, t] = 0.5 * e_k
             strain[b, t] = 0.5 * e_s
             if t == 0:

@@ -37,7 +37,7 @@ from vfcc.devices import _kernels as dk
 from vfcc.devices.bumper import MIN_IMPACT_VELOCITY, indentation, rubber_force
 from vfcc.devices.connectors import DeviceSet
 from vfcc.devices.lugre import actuator_update, clamp_level, lugre_force, lugre_update
-from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
+from vfcc.errors import InvalidInputError, ShapeMismatchError
 from vfcc.structure.model import StructureModel
 
 from . import _kernels
@@ -213,11 +213,11 @@ def _csr(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return q.indptr.astype(np.int64), q.indices.astype(np.int64), np.asarray(q.data, dtype=np.float64)
 
 
-def _external_forces(model: StructureModel, inputs: FloatArray) -> FloatArray:
-    """f_ext = −M E_g a_g + E_w p_w + E_b p_b for every sample (B, nt, 3n) [N]."""
+def _exogenous_map(model: StructureModel, inputs: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Active inputs u (B, nt, m) and the map e (3n, m) with f_ext = e u = −M E_g a_g + E_w p_w + E_b p_b."""
     e_exo = np.hstack([-(model.M @ model.E_g)[:, None], model.E_w, model.E_b])
     active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
-    return np.ascontiguousarray(inputs[:, :, active] @ e_exo[:, active].T)
+    return np.ascontiguousarray(inputs[:, :, active]), np.ascontiguousarray(e_exo[:, active])
 
 
 def energy_histories(
@@ -233,7 +233,7 @@ def energy_histories(
     work = np.empty_like(forces)
     dk.energy_kernel(
         np.ascontiguousarray(states), _csr(model.M), _csr(model.K), _csr(model.C),
-        _external_forces(model, inputs), np.ascontiguousarray(forces), model.n, dt,
+        *_exogenous_map(model, inputs), np.ascontiguousarray(forces), model.n, dt,
         out["kinetic"], out["strain"], out["viscous"], out["input"], work,
     )  # fmt: skip
     return {
@@ -259,7 +259,8 @@ def energy_histories_numpy(
     kinetic = 0.5 * np.einsum("bti,ij,btj->bt", v, model.M, v)
     strain = 0.5 * np.einsum("bti,ij,btj->bt", x, model.K, x)
     p_visc = np.einsum("bti,ij,btj->bt", v, model.C, v)
-    p_in = np.einsum("btj,btj->bt", v, _external_forces(model, inputs))
+    u, e_exo = _exogenous_map(model, inputs)
+    p_in = np.einsum("btj,btj->bt", v, u @ e_exo.T)
 
     def cumtrapz(p: FloatArray) -> FloatArray:
         out = np.zeros_like(p)
@@ -322,8 +323,6 @@ def simulate_with_devices(
         a = state_space.A if method == "modal" else None
         out = simulate_devices_compiled(model, discrete, inputs, x0, devices, ctrl, a=a)
     states, forces, commands, indents = out
-    if not np.all(np.isfinite(states)):
-        raise SimulationError("the nonlinear simulation produced non-finite states; reduce dt")
     names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
     if len(set(names)) != len(names):
         names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
