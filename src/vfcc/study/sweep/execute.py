@@ -81,28 +81,38 @@ def _as_config(config_or_path: SweepConfig | dict[str, Any] | str | Path) -> tup
     return load_sweep_config(config_or_path), str(config_or_path)
 
 
+def local_cluster(workers: int) -> Any:
+    """A :class:`distributed.LocalCluster` of ``workers`` processes with one thread each, on 127.0.0.1.
+
+    No dashboard; the scheduler's small HTTP server (health, metrics) takes a free port instead of
+    8787, so that several clusters on one machine do not collide.
+    """
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        worker_dashboard_address=None,
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+        silence_logs=40,
+    )
+
+
 def _client(scheduler: str | None, workers: int | None) -> Any:
     """A distributed Client (with the LocalCluster it owns, if any) as a context-managed pair."""
     from contextlib import ExitStack
 
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     stack = ExitStack()
     if scheduler is None:
         n = workers if workers is not None else (os.cpu_count() or 1)
         if n < 1:
             raise ConfigError("--workers", f"{n} is invalid; valid: >= 1")
-        cluster = stack.enter_context(
-            LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address=None,
-                worker_dashboard_address=None,
-                silence_logs=40,
-            )
-        )
+        cluster = stack.enter_context(local_cluster(n))
         client = stack.enter_context(Client(cluster))
     else:
         if workers is not None:
@@ -212,6 +222,10 @@ def run_sweep(
         Build ``summary.csv`` and the figures at the end.
     """
     t0 = time.perf_counter()
+    if scheduler is not None and workers is not None:
+        raise ConfigError("--workers", "give --workers only without --scheduler (the cluster has its own)")
+    if workers is not None and workers < 1:
+        raise ConfigError("--workers", f"{workers} is invalid; valid: >= 1")
     config, source = _as_config(config_or_path)
     plan = plan_sweep(config, source=source)
     out = prepare_out_dir(out_dir, plan)

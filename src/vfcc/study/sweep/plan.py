@@ -208,10 +208,15 @@ def _record_files(path: Path, pattern: str, source: str, key: str) -> list[Path]
     return files
 
 
-def _hazards(cfg: SweepConfig, root: np.random.SeedSequence, source: str) -> list[HazardSpec]:
+def _streams(seed: int) -> list[np.random.SeedSequence]:
+    """The four seed streams of a sweep: ``SeedSequence(seed).spawn(4)`` (spawn keys (0,) … (3,))."""
+    return np.random.SeedSequence(seed).spawn(4)
+
+
+def _hazards(cfg: SweepConfig, source: str) -> list[HazardSpec]:
     from vfcc.hazards.records import read_at2
 
-    streams = root.spawn(4)
+    streams = _streams(cfg.seed)
     out: list[HazardSpec] = []
     for k, rs in enumerate(cfg.hazards.records):
         key = f"hazards.records[{k}]"
@@ -287,8 +292,8 @@ def _hazards(cfg: SweepConfig, root: np.random.SeedSequence, source: str) -> lis
     return out
 
 
-def _designs(cfg: SweepConfig, root: np.random.SeedSequence) -> list[DesignPoint]:
-    rng = np.random.default_rng(root.spawn(4)[STREAM_DESIGN])
+def _designs(cfg: SweepConfig) -> list[DesignPoint]:
+    rng = np.random.default_rng(_streams(cfg.seed)[STREAM_DESIGN])
     variables = {name: getattr(cfg.design, name) for name in DESIGN_VARIABLES}
     return [DesignPoint(**p) for p in _expand(variables, samples=cfg.design.samples, rng=rng)]
 
@@ -305,9 +310,8 @@ def plan_sweep(config: SweepConfig, *, source: str = "sweep config", check: bool
     With ``check`` (default) the building and every hazard are checked against the model once (an
     inconsistent combination is a :class:`~vfcc.errors.ConfigError` before any work starts).
     """
-    root = np.random.SeedSequence(config.seed)
-    hazards = _hazards(config, root, source)
-    designs = _designs(config, root)
+    hazards = _hazards(config, source)
+    designs = _designs(config)
     raw: list[tuple[str, HazardSpec, DesignPoint]] = []
     seen: set[tuple[str, str, str]] = set()
     for case in config.cases:
