@@ -251,3 +251,17 @@ def test_default_wind_dt_is_converged() -> None:
         runs.append(simulate(setup.model, exc, devices=setup.devices, controller=setup.controller))
     change = np.abs(_peaks(runs[0]) - _peaks(runs[1])) / _peaks(runs[1])
     assert change.max() < 0.01, change
+
+
+def test_divergence_is_a_typed_error_with_a_hint() -> None:
+    from vfcc.errors import SimulationError
+    from vfcc.simulate._nonlinear import bumper_time_step_limit
+
+    setup = paper_case("sac9", "on")
+    limit = bumper_time_step_limit(setup.model, setup.devices)
+    assert limit is not None and DEFAULT_TIME_STEPS["blast"] < DEFAULT_TIME_STEPS["seismic"] < limit
+    dt = 0.02  # ω_r dt ≈ 2 at the bumper: the held contact force gains energy each step
+    t = np.arange(0.0, 20.0, dt)
+    exc = Excitation(dt=dt, ground_acceleration=3.0 * np.sin(2 * np.pi * 0.5 * t))
+    with pytest.raises(SimulationError, match=r"diverged at dt = 0\.02 s; with these bumpers .* dt <= ~0\.00"):
+        simulate(setup.model, exc, devices=setup.devices, controller=setup.controller)

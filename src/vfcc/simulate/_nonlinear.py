@@ -37,7 +37,7 @@ from vfcc.devices import _kernels as dk
 from vfcc.devices.bumper import MIN_IMPACT_VELOCITY, indentation, rubber_force
 from vfcc.devices.connectors import DeviceSet
 from vfcc.devices.lugre import actuator_update, clamp_level, lugre_force, lugre_update
-from vfcc.errors import InvalidInputError, ShapeMismatchError
+from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.structure.model import StructureModel
 
 from . import _kernels
@@ -280,6 +280,21 @@ def energy_histories_numpy(
     }
 
 
+def bumper_time_step_limit(model: StructureModel, devices: DeviceSet) -> float | None:
+    """Largest step [s] advisable with bumpers: 0.5/ω_r, ω_r² = n k_r x_r,u^(n−1) / m_node (None without).
+
+    Device forces are held over a step (explicit coupling); a contact stiffer than ω_r dt ≈ 0.5 gains
+    energy and can diverge (the tests use 0.5 ms for blast, where impacts happen).
+    """
+    node_mass = np.diag(model.M)[model.n :]
+    limits = [
+        0.5 / np.sqrt(b.exponent * b.stiffness * b.ultimate_indentation ** (b.exponent - 1.0) / node_mass[j])
+        for j, b in enumerate(devices.bumpers)
+        if b is not None
+    ]
+    return float(min(limits)) if limits else None
+
+
 def simulate_with_devices(
     model: StructureModel,
     batch: Sequence[Excitation],
@@ -326,6 +341,10 @@ def simulate_with_devices(
     names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
     if len(set(names)) != len(names):
         names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
+    if not np.all(np.isfinite(states)):
+        limit = bumper_time_step_limit(model, devices)
+        hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
+        raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt")
     ds = response_dataset(
         model, state_space, states, inputs, dt,
         names=names, sources=[exc.source for exc in batch], device_forces=forces,
