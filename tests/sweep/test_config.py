@@ -75,15 +75,17 @@ def test_unknown_cases_and_inconsistent_choices(small_config: Callable[..., dict
     cfg = small_config()
     cfg["hazards"]["records"][0]["path"] = str(tmp_path / "nowhere")
     assert "'hazards.records[0].path'" in _error(cfg)
-    assert "unknown building preset" in str(
-        pytest.raises(Exception, plan_sweep, parse_sweep_config(small_config(building="sac99"))).value
+    assert "'building' = 'sac99' is neither a preset (sac9, sac20) nor a building TOML file" in _error(
+        small_config(building="sac99")
     )
+    assert "file not found" in _error(small_config(building=str(tmp_path / "missing.toml")))
 
 
 def test_toml_file_errors_name_the_file(tmp_path: Path) -> None:
     path = tmp_path / "bad.toml"
     path.write_text(
-        'building = "sac9"\ncases = ["un"]\nseed = 1\ndt = 0.01\ncolour = "red"\n[hazards.wind]\ncount = 1\nduration = 5.0\n'
+        'building = "sac9"\ncases = ["un"]\nseed = 1\ndt = 0.01\ncolour = "red"\n'
+        "[hazards.wind]\ncount = 1\nduration = 5.0\n"
     )
     with pytest.raises(ConfigError) as info:
         load_sweep_config(path)

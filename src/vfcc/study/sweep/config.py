@@ -375,12 +375,18 @@ def _resolve(path: str, base: Path) -> str:
     return str(p if p.is_absolute() else (base / p).resolve())
 
 
-def _absolute_paths(cfg: SweepConfig, base: Path) -> SweepConfig:
+def _absolute_paths(cfg: SweepConfig, base: Path, source: str) -> SweepConfig:
     """Record and building paths relative to the config file's folder become absolute."""
     from vfcc.structure import PRESET_NAMES
 
     building = cfg.building
     if building.lower() not in PRESET_NAMES:
+        if Path(building).suffix.lower() != ".toml":
+            raise ConfigError(
+                source,
+                f"'building' = {building!r} is neither a preset ({', '.join(PRESET_NAMES)}) nor a building "
+                "TOML file (*.toml)",
+            )
         building = _resolve(building, base)
     records = [r.model_copy(update={"path": _resolve(r.path, base)}) for r in cfg.hazards.records]
     hazards = cfg.hazards.model_copy(update={"records": records})
@@ -398,7 +404,7 @@ def parse_sweep_config(
         cfg = SweepConfig.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(source, _format_validation_error(exc)) from None
-    return _absolute_paths(cfg, base_dir or Path.cwd())
+    return _absolute_paths(cfg, base_dir or Path.cwd(), source)
 
 
 def load_sweep_config(path: str | Path) -> SweepConfig:
