@@ -33,13 +33,17 @@ def _lugre_core(z: float, v: float, level: float, t: np.ndarray, j: int, dt: flo
     if fc < t[j, _MIN]:
         fc = t[j, _MIN]
     # exp(−r²) < 1e-18 beyond |r| = 6.5: skipped (relative effect below round-off)
-    r = v / t[j, _VS]
-    g = fc * (1.0 + (t[j, _RATIO] - 1.0) * math.exp(-r * r)) if abs(r) < _EXP_CUT else fc
+    vs = t[j, _VS]
+    r = v / vs
+    e_s = math.exp(-r * r) if abs(r) < _EXP_CUT else 0.0
+    g = fc * (1.0 + (t[j, _RATIO] - 1.0) * e_s)
     scale = fc / t[j, _CAP] if t[j, _SCALE] > 0.0 else 1.0
     s0 = t[j, _S0] * scale
     s1 = t[j, _S1] * scale
     vd = t[j, _VD]
-    if vd > 0.0:
+    if vd == vs:  # the default v_d = v_s: same exponential
+        s1 = s1 * e_s
+    elif vd > 0.0:
         rd = v / vd
         s1 = s1 * math.exp(-rd * rd) if abs(rd) < _EXP_CUT else 0.0
     av = abs(v)
