@@ -5,7 +5,8 @@ Arrays and scalars only. Each kernel has a plain-numpy twin that the tests compa
 - :func:`lugre_step` ↔ :func:`vfcc.devices.lugre.lugre_force` + :func:`vfcc.devices.lugre.lugre_update`
 - :func:`bumper_step` ↔ :func:`vfcc.devices.bumper.indentation` + :func:`vfcc.devices.bumper.rubber_force`
 - :func:`lugre_response_kernel` ↔ :func:`vfcc.devices.lugre.lugre_response`
-- :func:`nonlinear_kernel` ↔ :func:`vfcc.simulate._nonlinear.step_numpy`
+- :func:`nonlinear_kernel` ↔ :func:`vfcc.simulate._nonlinear.simulate_devices_numpy`
+- :func:`energy_kernel` ↔ :func:`vfcc.simulate._nonlinear.energy_histories_numpy`
 
 Parameter rows follow the ``P_*`` columns of :mod:`vfcc.devices.lugre` and the ``B_*`` columns of
 :mod:`vfcc.devices.bumper` (the literal indices below must match them).
@@ -316,32 +317,6 @@ def nonlinear_kernel(
             else:
                 _add_matvec(ad, sk, sn)
             _add_matvec(gf, fk, sn)
-
-
-@njit(cache=True)
-def quadratic_rows(
-    indptr: np.ndarray,
-    indices: np.ndarray,
-    data: np.ndarray,
-    states: np.ndarray,
-    offset: int,
-    out: np.ndarray,
-) -> None:
-    """out[b, t] = yᵀ Q y with y = states[b, t, offset : offset + n] and Q in CSR form (n × n).
-
-    Twin: :func:`vfcc.simulate._nonlinear.quadratic_rows_numpy` (scipy.sparse).
-    """
-    n = indptr.shape[0] - 1
-    for b in range(states.shape[0]):
-        for t in range(states.shape[1]):
-            y = states[b, t]
-            total = 0.0
-            for i in range(n):
-                s = 0.0
-                for jj in range(indptr[i], indptr[i + 1]):
-                    s += data[jj] * y[offset + indices[jj]]
-                total += y[offset + i] * s
-            out[b, t] = total
 
 
 @njit(cache=True)
