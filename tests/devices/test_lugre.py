@@ -199,3 +199,16 @@ def test_static_below_kinetic_message() -> None:
 def test_negative_capacity_message() -> None:
     with pytest.raises(InvalidInputError, match=r"capacity = -5\.0 is invalid; valid: > 0 N"):
         LuGreParameters.from_capacity(capacity=-5.0, mass=M_B)
+
+
+def test_kernel_column_indices_match_parameter_tables() -> None:
+    from vfcc.devices import bumper, lugre
+
+    assert (K._CAP, K._S0, K._S1, K._S2, K._RATIO, K._VS, K._VD, K._MIN, K._TAU, K._SCALE) == (
+        lugre.P_CAPACITY, lugre.P_SIGMA0, lugre.P_SIGMA1, lugre.P_SIGMA2, lugre.P_STATIC_RATIO,
+        lugre.P_STRIBECK, lugre.P_DECAY, lugre.P_MIN_LEVEL, lugre.P_TAU, lugre.P_SCALING,
+    )  # fmt: skip
+    assert (K._GAP, K._KR, K._EXP, K._XU, K._KRY, K._CR0, K._DAMPED, K._POS, K._NEG) == (
+        bumper.B_GAP, bumper.B_STIFFNESS, bumper.B_EXPONENT, bumper.B_ULTIMATE, bumper.B_POST_YIELD,
+        bumper.B_RESTITUTION, bumper.B_DAMPED, bumper.B_POSITIVE, bumper.B_NEGATIVE,
+    )  # fmt: skip
