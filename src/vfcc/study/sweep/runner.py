@@ -47,15 +47,19 @@ HISTORY_VARIABLES: tuple[str, ...] = (
 )
 
 _DEFAULT_RUBBER_THICKNESS = 0.15  # [m] paper §5.2 l_r
-_CACHE_LIMIT = 64
+_CACHE_LIMITS = {"hazard": 128}  # entries per kind of cached value; others: 64
 _cache: dict[tuple[Any, ...], Any] = {}
 
 
 def _cached(key: tuple[Any, ...], build: Any) -> Any:
-    """A small per-process cache (models, gains, hazards are pure functions of their key)."""
+    """A small per-process cache (models, gains, hazards are pure functions of their key).
+
+    ``key[0]`` names the kind of value; each kind keeps at most its limit of entries (oldest dropped).
+    """
     if key not in _cache:
-        if len(_cache) >= _CACHE_LIMIT:
-            _cache.pop(next(iter(_cache)))
+        same = [k for k in _cache if k[0] == key[0]]
+        if len(same) >= _CACHE_LIMITS.get(str(key[0]), 64):
+            _cache.pop(same[0])
         _cache[key] = build()
     return _cache[key]
 
