@@ -116,7 +116,13 @@ def test_bad_study_inputs_are_typed_errors(tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def eq5_and_blast(ground_motion_dir: Path) -> object:
     return run_study(
-        StudyConfig(hazards=("Blast", "EQ5"), record_dir=ground_motion_dir, save_histories=False, sensitivity=False)
+        StudyConfig(
+            hazards=("Blast", "EQ5"),
+            record_dir=ground_motion_dir,
+            save_histories=False,
+            sensitivity=False,
+            run_design=False,
+        )
     )
 
 
@@ -191,3 +197,26 @@ def test_paper_table_lookup_against_printed_cells() -> None:
     assert paper_response("sac9", "Blast", "LQR", "drift") is None
     assert paper_index("sac20", "EQ1", "LQR", "J2") == 37.6
     assert np.isnan(float("nan"))
+
+
+def test_parallel_buildings_equal_serial_run() -> None:
+    cfg = StudyConfig(
+        buildings=("sac9", "sac20"),
+        hazards=("Blast", "EQ5"),
+        record_duration=3.0,
+        synthetic_duration=3.0,
+        blast_duration=0.5,
+        save_histories=False,
+        sensitivity=False,
+        run_design=False,
+    )
+    labels: list[str] = []
+    parallel = run_study(cfg, workers=2, progress=labels.append)
+    serial = run_study(cfg)
+    assert len(labels) == 2 * (2 + 3)  # every simulation reported back from the worker processes
+    for a, b in zip(parallel.runs, serial.runs, strict=True):
+        assert (a.building, a.hazard) == (b.building, b.hazard)
+        for case in a.peaks:
+            assert a.peaks[case] == b.peaks[case]
+    with pytest.raises(InvalidInputError, match="workers"):
+        run_study(cfg, workers=0)

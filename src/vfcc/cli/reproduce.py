@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 from typing import Annotated, Literal
@@ -35,6 +36,9 @@ def reproduce_command(
         float | None, typer.Option("--record-duration", help="Truncate records to this length [s].")
     ] = None,
     no_histories: Annotated[bool, typer.Option("--no-histories", help="Do not write netCDF histories.")] = False,
+    workers: Annotated[
+        int | None, typer.Option("--workers", help="Processes (default: one per building, at most the CPUs).")
+    ] = None,
 ) -> None:
     """Run the paper's study for the chosen buildings and write tables, figures and report.html."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -69,7 +73,8 @@ def reproduce_command(
             def tick(label: str) -> None:
                 bar.update(task, advance=1, description=label)
 
-            result = run_study(config, progress=tick)
+            n_workers = workers if workers is not None else min(len(buildings), os.cpu_count() or 1)
+            result = run_study(config, progress=tick, workers=n_workers)
             bar.update(task, completed=n_steps, description="writing report")
             report = write_report(result, out)
         elapsed = time.perf_counter() - t0

@@ -349,13 +349,12 @@ def _figures(result: StudyResult) -> dict[str, tuple[Figure, str]]:
                 plot_scaled_spectra(suite, title=f"{building}: scaled spectra (T1 = {suite.period:.2f} s)"),
                 f"Figure 5: scaled 5 % spectra of the motions used, {building}",
             )
-    from vfcc.design.events import paper_design
     from vfcc.design.figures import design_figure
 
     for building in result.config.buildings:
         design = result.designs.get(building)
         if design is None:
-            design, _ = paper_design(building)
+            continue  # the design procedure was not run (StudyConfig.run_design=False)
         number = 6 if building == "sac9" else 7
         figs[f"figure{number}_design_{building}"] = (
             design_figure(design, paper_f=get_preset(building).paper.f),  # type: ignore[arg-type]

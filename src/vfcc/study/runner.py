@@ -11,7 +11,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import xarray as xr
@@ -60,6 +60,9 @@ class StudyConfig:
         Simulated wind [s] (ASSUMED 600 s; the comfort criterion is for 1 h, REFERENCE §4).
     wind_seed, synthetic_seed:
         Seeds of the wind field and of the synthetic motions.
+    wind_field_dt:
+        Sampling step of the simulated wind field [s] (ASSUMED 0.05 s: the field has no content above its
+        5 Hz cut-off); the loads are interpolated linearly to ``wind_dt`` for the integration.
     wind_site:
         Wind parameters (REFERENCE §5).
     blast:
@@ -74,6 +77,9 @@ class StudyConfig:
         Sampling of the saved histories [s].
     sensitivity:
         Also run the blast with the other bumper-unloading and UN-split choices (REFERENCE §12).
+    run_design:
+        Run the design procedure too (Table 2's design column, Figures 6–7); always done when
+        ``parameters="design"``.
     """
 
     buildings: tuple[str, ...] = PRESET_NAMES
@@ -88,6 +94,7 @@ class StudyConfig:
     synthetic_duration: float = 40.0
     wind_duration: float = 600.0
     wind_seed: int = 1
+    wind_field_dt: float = 0.05
     synthetic_seed: int = 2020
     wind_site: WindSite = field(default_factory=WindSite)
     blast: str | BlastScenario = "paper"
@@ -96,6 +103,7 @@ class StudyConfig:
     save_histories: bool = True
     history_dt: float = 0.02
     sensitivity: bool = True
+    run_design: bool = True
 
     def __post_init__(self) -> None:
         for b in self.buildings:
@@ -111,7 +119,7 @@ class StudyConfig:
         if self.parameters not in ("paper", "design"):
             raise InvalidInputError("parameters", self.parameters, "'paper' or 'design'")
         for name in ("seismic_dt", "blast_dt", "wind_dt", "synthetic_duration", "wind_duration",
-                     "blast_duration", "history_dt"):  # fmt: skip
+                     "blast_duration", "history_dt", "wind_field_dt"):  # fmt: skip
             positive_float(name, getattr(self, name), unit="s")
         if self.record_duration is not None:
             positive_float("record_duration", self.record_duration, unit="s")
@@ -207,11 +215,12 @@ def _wind_excitation(model: StructureModel, cfg: StudyConfig, drag: float) -> tu
         model.cladding.panel_areas,
         drag,
         duration=cfg.wind_duration,
-        dt=cfg.wind_dt,
+        dt=max(cfg.wind_field_dt, cfg.wind_dt),
         seed=cfg.wind_seed,
     )
-    exc = Excitation(dt=cfg.wind_dt, floor_loads=loads.total, name=f"wind seed={cfg.wind_seed}", source="wind")
-    return exc, loads.mean
+    field_dt = max(cfg.wind_field_dt, cfg.wind_dt)
+    exc = Excitation(dt=field_dt, floor_loads=loads.total, name=f"wind seed={cfg.wind_seed}", source="wind")
+    return exc.resampled(cfg.wind_dt), loads.mean
 
 
 def _static_state(model: StructureModel, mean_loads: np.ndarray) -> np.ndarray:
@@ -223,10 +232,12 @@ def _static_state(model: StructureModel, mean_loads: np.ndarray) -> np.ndarray:
 def _connection_parameters(
     building: str, cfg: StudyConfig, designs: dict[str, object]
 ) -> ConnectionParameters:
-    """Table 2's parameters or the design procedure's; the design is always run (Table 2, Figs. 6–7)."""
+    """Table 2's parameters or the design procedure's (the design also feeds Table 2 and Figs. 6–7)."""
     from vfcc.design.events import paper_design
 
     preset = get_preset(building)
+    if cfg.parameters == "paper" and not cfg.run_design:
+        return ConnectionParameters.from_paper(preset)
     d, _ = paper_design(building)
     designs[building] = d
     if cfg.parameters == "paper":
@@ -245,102 +256,158 @@ def _connection_parameters(
 ProgressCallback = Callable[[str], None]
 
 
-def run_study(config: StudyConfig | None = None, *, progress: ProgressCallback | None = None) -> StudyResult:
-    """Run the paper's study; ``progress`` is called with a short label after each simulation."""
+@dataclass(frozen=True, eq=False)
+class _BuildingResult:
+    runs: list[HazardRun]
+    suite: MotionSuite | None
+    connection: ConnectionParameters
+    design: object
+    sensitivity: list[dict[str, object]]
+
+
+def _run_building(building: str, cfg: StudyConfig, tick: ProgressCallback) -> _BuildingResult:
+    """Every hazard and case of one building."""
+    preset = get_preset(building)
+    designs: dict[str, object] = {}
+    conn = _connection_parameters(building, cfg, designs)
+    builder = CaseBuilder(preset, conn, cfg.case_options)
+    suite = None
+    if any(h.startswith("EQ") for h in cfg.hazards):
+        suite = paper_suite(
+            building,
+            record_dir=cfg.record_dir,
+            scaling=cfg.scaling,
+            seed=cfg.synthetic_seed,
+            synthetic_duration=cfg.synthetic_duration,
+        )
+    runs: list[HazardRun] = []
+    sensitivity: list[dict[str, object]] = []
+    for hazard in cfg.hazards:
+        t0 = time.perf_counter()
+        cases: Sequence[str] = CASE_NAMES if hazard != "Blast" else ("UN", "ON")
+        initial: dict[str, np.ndarray | None] = {c: None for c in cases}
+        scale: float | None = None
+        if hazard == "Wind":
+            exc, mean = _wind_excitation(builder.vfcc_model, cfg, preset.paper.drag_coefficient)
+            for c in cases:
+                initial[c] = _static_state(builder.setup(c).model, mean)
+            source, note = "wind", (
+                f"Deodatis simulation, {cfg.wind_duration:g} s, seed {cfg.wind_seed}; starts from the "
+                "static equilibrium under the mean wind"
+            )
+        elif hazard == "Blast":
+            scenario = cfg.blast_scenario()
+            loads = blast_node_loads(
+                scenario,
+                builder.vfcc_model.node_elevations,
+                builder.vfcc_model.node_areas,
+                dt=cfg.blast_dt,
+                duration=cfg.blast_duration,
+            )
+            exc = Excitation(dt=cfg.blast_dt, node_loads=loads, name=f"blast {scenario.name}", source="blast")
+            source = "blast"
+            note = (f"{scenario.charge_mass:g} kg TNT at {scenario.standoff:g} m, preset '{scenario.name}', "
+                    f"peak node load {loads[0].max() / 1e3:.1f} kN")  # fmt: skip
+        else:
+            assert suite is not None
+            entry = suite[hazard]
+            exc = _seismic_excitation(
+                entry.motion.acceleration, entry.motion.dt, cfg.seismic_dt, cfg.record_duration,
+                entry.motion.name, entry.source,
+            )  # fmt: skip
+            source, note, scale = entry.source, entry.note, entry.scale_factor
+        responses: dict[str, xr.Dataset] = {}
+        peaks: dict[str, dict[str, float]] = {}
+        profiles: dict[str, dict[str, np.ndarray]] = {}
+        for c in cases:
+            setup = builder.setup(c)
+            ds = simulate(
+                setup.model,
+                exc,
+                initial_state=initial[c],
+                devices=setup.devices,
+                controller=setup.controller,
+            )
+            peaks[c] = _peaks(ds)
+            profiles[c] = _profiles(ds)
+            if cfg.save_histories:
+                responses[c] = _decimate(ds, cfg.history_dt)
+            tick(f"{building} {hazard} {c}")
+        if hazard == "Blast" and cfg.sensitivity:
+            sensitivity.extend(_blast_sensitivity(builder, exc, peaks, building))
+            tick(f"{building} Blast sensitivity")
+        runs.append(
+            HazardRun(
+                building=building,
+                hazard=hazard,
+                excitation_name=exc.name,
+                source=source,
+                note=note,
+                scale_factor=scale,
+                responses=responses,
+                peaks=peaks,
+                profiles=profiles,
+                runtime=time.perf_counter() - t0,
+            )
+        )
+    return _BuildingResult(runs, suite, conn, designs.get(building), sensitivity)
+
+
+def _run_building_in_worker(building: str, cfg: StudyConfig, queue: Any) -> _BuildingResult:
+    return _run_building(building, cfg, queue.put)
+
+
+def _run_parallel(cfg: StudyConfig, workers: int, tick: ProgressCallback) -> list[_BuildingResult]:
+    """One process per building (each simulation is single-threaded, numba kernels are cached)."""
+    import multiprocessing as mp
+    import queue as queue_module
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = mp.get_context("spawn")  # no fork of a process that may hold BLAS/numba threads
+    with ctx.Manager() as manager, ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        messages = manager.Queue()
+        futures = [pool.submit(_run_building_in_worker, b, cfg, messages) for b in cfg.buildings]
+        while not all(f.done() for f in futures):
+            try:
+                tick(messages.get(timeout=0.2))
+            except queue_module.Empty:
+                pass
+        while not messages.empty():
+            tick(messages.get())
+        return [f.result() for f in futures]
+
+
+def run_study(
+    config: StudyConfig | None = None, *, progress: ProgressCallback | None = None, workers: int = 1
+) -> StudyResult:
+    """Run the paper's study.
+
+    Parameters
+    ----------
+    config:
+        What to run (default: both buildings, every hazard, the paper's parameters, no records).
+    progress:
+        Called with a short label after each simulation.
+    workers:
+        Processes; with more than one, the buildings run in parallel (results are identical).
+    """
     cfg = config or StudyConfig()
     t_start = time.perf_counter()
-    runs: list[HazardRun] = []
-    suites: dict[str, MotionSuite] = {}
-    connections: dict[str, ConnectionParameters] = {}
-    designs: dict[str, object] = {}
-    sensitivity: list[dict[str, object]] = []
     tick = progress or (lambda label: None)
-    for building in cfg.buildings:
-        preset = get_preset(building)
-        connections[building] = conn = _connection_parameters(building, cfg, designs)
-        builder = CaseBuilder(preset, conn, cfg.case_options)
-        if any(h.startswith("EQ") for h in cfg.hazards):
-            suites[building] = paper_suite(
-                building,
-                record_dir=cfg.record_dir,
-                scaling=cfg.scaling,
-                seed=cfg.synthetic_seed,
-                synthetic_duration=cfg.synthetic_duration,
-            )
-        for hazard in cfg.hazards:
-            t0 = time.perf_counter()
-            cases: Sequence[str] = CASE_NAMES if hazard != "Blast" else ("UN", "ON")
-            initial: dict[str, np.ndarray | None] = {c: None for c in cases}
-            scale: float | None = None
-            if hazard == "Wind":
-                exc, mean = _wind_excitation(builder.vfcc_model, cfg, preset.paper.drag_coefficient)
-                for c in cases:
-                    initial[c] = _static_state(builder.setup(c).model, mean)
-                source, note = "wind", (
-                    f"Deodatis simulation, {cfg.wind_duration:g} s, seed {cfg.wind_seed}; starts from the "
-                    "static equilibrium under the mean wind"
-                )
-            elif hazard == "Blast":
-                scenario = cfg.blast_scenario()
-                loads = blast_node_loads(
-                    scenario,
-                    builder.vfcc_model.node_elevations,
-                    builder.vfcc_model.node_areas,
-                    dt=cfg.blast_dt,
-                    duration=cfg.blast_duration,
-                )
-                exc = Excitation(dt=cfg.blast_dt, node_loads=loads, name=f"blast {scenario.name}", source="blast")
-                source = "blast"
-                note = (f"{scenario.charge_mass:g} kg TNT at {scenario.standoff:g} m, preset '{scenario.name}', "
-                        f"peak node load {loads[0].max() / 1e3:.1f} kN")  # fmt: skip
-            else:
-                entry = suites[building][hazard]
-                exc = _seismic_excitation(
-                    entry.motion.acceleration, entry.motion.dt, cfg.seismic_dt, cfg.record_duration,
-                    entry.motion.name, entry.source,
-                )  # fmt: skip
-                source, note, scale = entry.source, entry.note, entry.scale_factor
-            responses: dict[str, xr.Dataset] = {}
-            peaks: dict[str, dict[str, float]] = {}
-            profiles: dict[str, dict[str, np.ndarray]] = {}
-            for c in cases:
-                setup = builder.setup(c)
-                ds = simulate(
-                    setup.model,
-                    exc,
-                    initial_state=initial[c],
-                    devices=setup.devices,
-                    controller=setup.controller,
-                )
-                peaks[c] = _peaks(ds)
-                profiles[c] = _profiles(ds)
-                if cfg.save_histories:
-                    responses[c] = _decimate(ds, cfg.history_dt)
-                tick(f"{building} {hazard} {c}")
-            if hazard == "Blast" and cfg.sensitivity:
-                sensitivity.extend(_blast_sensitivity(builder, exc, peaks, building))
-                tick(f"{building} Blast sensitivity")
-            runs.append(
-                HazardRun(
-                    building=building,
-                    hazard=hazard,
-                    excitation_name=exc.name,
-                    source=source,
-                    note=note,
-                    scale_factor=scale,
-                    responses=responses,
-                    peaks=peaks,
-                    profiles=profiles,
-                    runtime=time.perf_counter() - t0,
-                )
-            )
+    if int(workers) < 1:
+        raise InvalidInputError("workers", workers, ">= 1")
+    n = min(int(workers), len(cfg.buildings))
+    if n > 1:
+        results = _run_parallel(cfg, n, tick)
+    else:
+        results = [_run_building(b, cfg, tick) for b in cfg.buildings]
     return StudyResult(
         config=cfg,
-        runs=tuple(runs),
-        suites=suites,
-        connections=connections,
-        designs=designs,
-        sensitivity=sensitivity,
+        runs=tuple(run for r in results for run in r.runs),
+        suites={b: r.suite for b, r in zip(cfg.buildings, results, strict=True) if r.suite is not None},
+        connections={b: r.connection for b, r in zip(cfg.buildings, results, strict=True)},
+        designs={b: r.design for b, r in zip(cfg.buildings, results, strict=True) if r.design is not None},
+        sensitivity=[row for r in results for row in r.sensitivity],
         runtime=time.perf_counter() - t_start,
     )
 
