@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
+import xarray as xr
 from typer.testing import CliRunner
 
 from vfcc.cli import app
@@ -189,6 +190,7 @@ def test_external_scheduler_through_the_cli(
     path = tmp_path / "sweep.toml"
     path.write_text(
         'name = "ext"\nbuilding = "sac9"\ncases = ["un", "on"]\nseed = 20261213\ndt = 0.01\nbatch_size = 2\n'
+        "histories = true\n"
         "[hazards.synthetic]\ncount = 2\nduration = 5.0\nmatch_iterations = 0\n"
         "[design]\nF_cp = [2.0e4, 3.4e4]\n"
     )
@@ -197,7 +199,15 @@ def test_external_scheduler_through_the_cli(
     res = runner.invoke(app, ["sweep", str(path), "--out", str(out), "--scheduler", dask_scheduler, "--no-progress"])
     assert res.exit_code == 0, res.output
     assert "6 cases in 3 batches: 3 computed, 0 already on disk" in res.output
-    assert_matches_serial(cfg, read_shards(out))
+    table = read_shards(out)
+    assert_matches_serial(cfg, table)
+    # netCDF histories, one file per batch, consistent with the metric rows
+    for nc in sorted((out / "histories").glob("batch-*.nc")):
+        with xr.open_dataset(nc) as ds:
+            peaks = abs(ds["drift_ratio"]).max(dim=("time", "story"))
+            for case_id, value in zip(ds["case"].values, peaks.values, strict=True):
+                assert table.set_index("case_id").loc[case_id, "drift_max"] == value
+    assert len(list((out / "histories").glob("batch-*.nc"))) == 3
     res = runner.invoke(app, ["sweep", str(path), "--out", str(out), "--scheduler", dask_scheduler, "--no-progress"])
     assert res.exit_code == 0 and "0 computed, 3 already on disk" in res.output
     # a bad option is a clean error, not a traceback

@@ -343,86 +343,112 @@ def _peak(ds: xr.Dataset, name: str, dims: tuple[str, ...]) -> np.ndarray:
     return np.asarray(abs(ds[name]).max(dim=dims).values, dtype=float)
 
 
+def _simulate_group(config: SweepConfig, group: Sequence[CaseSpec]) -> tuple[xr.Dataset, float]:
+    """One simulate call for cases sharing (case, design, time grid); returns (Dataset, s per case)."""
+    from vfcc.simulate.run import simulate
+
+    first = group[0]
+    model, devices, controller = case_inputs(config, first.case, first.design)
+    loads = [excitation_for(config, c.hazard) for c in group]
+    initial = None
+    if any(mean is not None for _, mean in loads):
+        initial = np.zeros((len(group), 6 * model.n))
+        for b, (_, mean) in enumerate(loads):
+            if mean is not None:
+                initial[b] = static_state(model, mean)
+    t0 = time.perf_counter()
+    ds = simulate(
+        model,
+        [exc for exc, _ in loads],
+        duration=first.hazard.duration,
+        initial_state=initial,
+        devices=devices,
+        controller=controller,
+        method=config.method,
+    )
+    return ds, (time.perf_counter() - t0) / len(group)
+
+
+def _row(config: SweepConfig, c: CaseSpec) -> dict[str, Any]:
+    h = c.hazard
+    resolved = resolve_design(config, c.case, c.design)
+    return {
+        "case_id": c.case_id,
+        "case_index": c.index,
+        "case": c.case,
+        "hazard_id": h.hazard_id,
+        "hazard_kind": h.kind,
+        "hazard_name": h.name,
+        "scale_factor": h.scale_factor,
+        "charge_mass": h.charge_mass,
+        "standoff": h.standoff,
+        "seed_root": config.seed,
+        "seed_spawn_key": "" if h.spawn_key is None else "/".join(map(str, h.spawn_key)),
+        "design_key": c.design.key,
+        **{name: getattr(resolved, name) for name in DESIGN_VARIABLES},
+        "dt": h.dt,
+        "duration": h.duration,
+        **dict.fromkeys(METRIC_COLUMNS, np.nan),
+        "sim_seconds": np.nan,
+        "error": "",
+    }
+
+
 def run_cases(
     config: SweepConfig, cases: Sequence[CaseSpec], *, histories: bool = False
 ) -> tuple[pd.DataFrame, xr.Dataset | None]:
     """Simulate ``cases`` in this process; one :func:`vfcc.simulate.run.simulate` call per (case, design).
 
     Returns the metric rows (one per case, in the order of ``cases``) and, with ``histories``, the time
-    histories stacked along a ``case`` dimension (all cases must share one time grid).
+    histories stacked along a ``case`` dimension (all cases must share one time grid). A case whose
+    simulation fails (:class:`~vfcc.errors.SimulationError`, e.g. a diverging design) gets NaN metrics
+    and the message in the ``error`` column; the other cases of its batch are kept.
     """
+    from vfcc.errors import SimulationError
     from vfcc.metrics import peak_responses
-    from vfcc.simulate.run import simulate
 
-    rows: dict[int, dict[str, Any]] = {}
+    rows: dict[int, dict[str, Any]] = {c.index: _row(config, c) for c in cases}
     hist: dict[int, xr.Dataset] = {}
     groups: dict[tuple[str, str], list[CaseSpec]] = {}
     for c in cases:
         groups.setdefault(_group_key(c), []).append(c)
+    runs: list[tuple[list[CaseSpec], xr.Dataset, float]] = []
     for group in groups.values():
-        first = group[0]
-        model, devices, controller = case_inputs(config, first.case, first.design)
-        loads = [excitation_for(config, c.hazard) for c in group]
-        excitations = [exc for exc, _ in loads]
-        initial = None
-        if any(mean is not None for _, mean in loads):
-            initial = np.zeros((len(group), 6 * model.n))
-            for b, (_, mean) in enumerate(loads):
-                if mean is not None:
-                    initial[b] = static_state(model, mean)
-        t0 = time.perf_counter()
-        ds = simulate(
-            model,
-            excitations,
-            duration=first.hazard.duration,
-            initial_state=initial,
-            devices=devices,
-            controller=controller,
-            method=config.method,
-        )
-        seconds = (time.perf_counter() - t0) / len(group)
+        try:
+            runs.append((group, *_simulate_group(config, group)))
+        except SimulationError:  # find the failing case(s): one call per case
+            for c in group:
+                try:
+                    runs.append(([c], *_simulate_group(config, [c])))
+                except SimulationError as exc:
+                    rows[c.index]["error"] = str(exc)
+    for group, ds, seconds in runs:
         peaks = peak_responses(ds)
         indentation = _peak(ds, "bumper_indentation", ("time", "node"))
         force = _peak(ds, "device_force", ("time", "node"))
-        resolved = resolve_design(config, first.case, first.design)
         for b, c in enumerate(group):
-            h = c.hazard
-            rows[c.index] = {
-                "case_id": c.case_id,
-                "case_index": c.index,
-                "case": c.case,
-                "hazard_id": h.hazard_id,
-                "hazard_kind": h.kind,
-                "hazard_name": h.name,
-                "scale_factor": h.scale_factor,
-                "charge_mass": h.charge_mass,
-                "standoff": h.standoff,
-                "seed_root": config.seed,
-                "seed_spawn_key": "" if h.spawn_key is None else "/".join(map(str, h.spawn_key)),
-                "design_key": c.design.key,
-                **{name: getattr(resolved, name) for name in DESIGN_VARIABLES},
-                "dt": h.dt,
-                "duration": h.duration,
-                "drift_max": float(peaks["drift_max"].values[b]),
-                "accel_max": float(peaks["accel_max"].values[b]),
-                "cladding_max": float(peaks["cladding_max"].values[b]),
-                "indentation_max": float(indentation[b]),
-                "force_max": float(force[b]),
-                "sim_seconds": seconds,
-            }
+            rows[c.index].update(
+                drift_max=float(peaks["drift_max"].values[b]),
+                accel_max=float(peaks["accel_max"].values[b]),
+                cladding_max=float(peaks["cladding_max"].values[b]),
+                indentation_max=float(indentation[b]),
+                force_max=float(force[b]),
+                sim_seconds=seconds,
+            )
             if histories:
                 hist[c.index] = ds.isel(record=b)
     table = pd.DataFrame([rows[c.index] for c in cases])
-    for name in DESIGN_VARIABLES:
+    for name in (*DESIGN_VARIABLES, "charge_mass", "standoff", *METRIC_COLUMNS, "sim_seconds"):
         table[name] = table[name].astype(float)
-    table["charge_mass"] = table["charge_mass"].astype(float)
-    table["standoff"] = table["standoff"].astype(float)
     return table, (_stack_histories(cases, hist) if histories else None)
 
 
-def _stack_histories(cases: Sequence[CaseSpec], hist: dict[int, xr.Dataset]) -> xr.Dataset:
+def _stack_histories(cases: Sequence[CaseSpec], hist: dict[int, xr.Dataset]) -> xr.Dataset | None:
+    """Histories of the cases that ran, along ``case`` (None when none ran)."""
     parts = []
     for c in cases:
+        if c.index not in hist:
+            continue
         ds = hist[c.index]
         keep = {}
         for name in HISTORY_VARIABLES:
@@ -432,6 +458,8 @@ def _stack_histories(cases: Sequence[CaseSpec], hist: dict[int, xr.Dataset]) -> 
                 keep[name] = xr.full_like(ds["cladding_displacement"], np.nan).assign_attrs(units="N")
         part = xr.Dataset(keep).drop_vars(["record", "source"], errors="ignore")
         parts.append(part.expand_dims(case=[c.case_id]))
+    if not parts:
+        return None
     out = xr.concat(parts, dim="case", data_vars="all", coords="minimal", compat="override", join="exact")
     out.attrs = {"description": "vfcc sweep time histories", "dt": float(cases[0].hazard.dt)}
     return out
