@@ -11,10 +11,15 @@ Each step k (REFERENCE §10):
 
 The linear spring k_c and dashpot c_c0 of each connection are already in the model's K and C.
 
-The compiled loop (:func:`vfcc.devices._kernels.nonlinear_kernel`) runs either on the physical state or
-on the real modal coordinates of the linear model (the block-diagonal Φ of :mod:`vfcc.simulate.modal`,
-cheaper per step); :func:`simulate_devices_numpy` is its plain-numpy twin (physical coordinates, all
-records advanced together).
+The compiled loop (:func:`vfcc.devices._kernels.nonlinear_kernel`) runs on the physical state (default:
+the whole history is needed anyway) or on the real modal coordinates of the linear model (the
+block-diagonal Φ of :mod:`vfcc.simulate.modal`, then transformed back); :func:`simulate_devices_numpy`
+is its plain-numpy twin (physical coordinates, all records advanced together).
+
+Device forces are held over a step (explicit coupling). The exact bristle update keeps sliding stable
+at any step, but a stiff bumper contact needs ω_r dt ≲ 0.5 (:func:`bumper_time_step_limit`: 4.9 ms for
+sac9, 5.4 ms for sac20 with Table 2's k_r); the defaults (2 ms seismic and wind, 0.5 ms blast) are
+justified by dt-halving tests (peak changes < 1 %).
 
 Energy bookkeeping (relative coordinates, eq. 31 multiplied by ẋᵀ):
 E_in = ∫ ẋᵀ(−M E_g a_g + E_w p_w + E_b p_b) dt = ½ẋᵀMẋ + ½xᵀKx + ∫ẋᵀCẋ dt + Σ_nodes ∫ F ẋ_c dt.
@@ -36,7 +41,7 @@ from vfcc.control.semiactive import Controller
 from vfcc.devices import _kernels as dk
 from vfcc.devices.bumper import MIN_IMPACT_VELOCITY, indentation, rubber_force
 from vfcc.devices.connectors import DeviceSet
-from vfcc.devices.lugre import actuator_update, clamp_level, lugre_force, lugre_update
+from vfcc.devices.lugre import P_CAPACITY, P_MIN_LEVEL, actuator_update, clamp_level, lugre_force, lugre_update
 from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.structure.model import StructureModel
 
@@ -65,8 +70,8 @@ _DEVICE_UNITS = {
 def _initial_levels(devices: DeviceSet, controller: Controller) -> FloatArray:
     lugre, has, _, _ = devices.tables()
     if controller.kind == "passive_on":
-        return np.where(has, lugre[:, 0], lugre[:, 7])
-    return lugre[:, 7].copy()
+        return np.where(has, lugre[:, P_CAPACITY], lugre[:, P_MIN_LEVEL])
+    return lugre[:, P_MIN_LEVEL].copy()
 
 
 def _check(model: StructureModel, devices: DeviceSet, controller: Controller) -> None:
