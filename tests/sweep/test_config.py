@@ -133,3 +133,42 @@ def test_random_samples_and_seeds_derive_from_the_root_seed(small_config: Callab
     assert keys["syn:0:x1"] == (2, 0) and keys["syn:1:x1"] == (2, 1) and keys["wind:0"] == (3, 0)
     other = plan_sweep(parse_sweep_config({**cfg, "seed": 7}))
     assert other.fingerprint != a.fingerprint
+
+
+BUILDING_TOML = """
+name = "office-5"
+[building]
+floor_masses = [6.0e5, 6.0e5, 6.0e5, 6.0e5, 5.5e5]
+story_heights = [4.5, 3.8, 3.8, 3.8, 3.8]
+story_stiffnesses = [4e8, 3.6e8, 3.2e8, 2.6e8, 2.0e8]
+[cladding]
+facade_length = 40.0
+[connection]
+tuning_ratio = 1.3
+"""
+
+
+def test_building_file_needs_the_values_presets_take_from_table_2(tmp_path: Path) -> None:
+    (tmp_path / "office.toml").write_text(BUILDING_TOML)
+    base = {
+        "building": "office.toml",
+        "cases": ["on"],
+        "seed": 1,
+        "dt": 0.01,
+        "hazards": {"synthetic": {"count": 1, "duration": 4.0}},
+    }
+    src = str(tmp_path / "sweep.toml")
+
+    def error(cfg: dict[str, Any]) -> str:
+        with pytest.raises(ConfigError) as info:
+            plan_sweep(parse_sweep_config(cfg, source=src, base_dir=tmp_path), source=src)
+        return str(info.value)
+
+    assert "case 'on' on a building file needs 'design.F_cp' or 'design.xi_c'" in error(base)
+    assert "bumpers on a building file need 'design.l_cr'" in error({**base, "design": {"F_cp": [1e4]}})
+    assert "needs 'devices.conventional_connectors_per_floor'" in error({**base, "cases": ["un"]})
+    lqr = {**base, "cases": ["lqr"], "design": {"F_cp": [1e4], "l_cr": [0.2]}}
+    assert "'control.weights' = 'paper' exists only for presets" in error(lqr)
+    ok = {**lqr, "control": {"weights": "uniform", "input_weight": 1e-12}}
+    plan = plan_sweep(parse_sweep_config(ok, source=src, base_dir=tmp_path), source=src)
+    assert plan.n_cases == 1 and plan.config.building == str(tmp_path / "office.toml")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from vfcc.metrics import peak_responses
 from vfcc.simulate.run import simulate
@@ -37,3 +38,27 @@ def test_a_diverging_case_gets_an_error_row_and_the_batch_survives() -> None:
     ds = simulate(model, exc, duration=10.0, devices=devices, controller=controller)
     assert ok["drift_max"] == float(peak_responses(ds)["drift_max"].values[0])
     np.testing.assert_array_equal(histories["drift_ratio"].values[0], ds["drift_ratio"].values[0])
+
+
+def test_xi_c_gives_F_cp_of_eq_30_per_connection() -> None:
+    from vfcc.structure import get_preset, preset_model
+
+    cfg = parse_sweep_config(
+        {
+            "building": "sac20",
+            "cases": ["on"],
+            "seed": 1,
+            "dt": 0.01,
+            "hazards": {"synthetic": {"count": 1, "duration": 3.0, "match_iterations": 0}},
+            "design": {"xi_c": [0.8], "f": [1.94]},
+        }
+    )
+    table, _ = run_cases(cfg, plan_sweep(cfg).cases)
+    # by hand: k_ce = mu f^2 k_se (eq. 28), omega_c = sqrt(k_ce/m_ce) = f omega_s,
+    # F_cp = (pi/4) m_ce omega_c omega_s xi_c l_cr (eq. 30), halved per connection (Table 2, I-4)
+    q = preset_model("sac20").modal_quantities()
+    l_cr = get_preset("sac20").paper.l_cr
+    omega_s = np.sqrt(q.k_se / q.m_se)
+    expected = 0.25 * np.pi * q.m_ce * (1.94 * omega_s) * omega_s * 0.8 * l_cr / 2.0
+    assert table["F_cp"].iloc[0] == pytest.approx(expected, rel=1e-9)
+    assert table["F_cp"].iloc[0] == pytest.approx(34.3e3, rel=0.01)  # Table 2 of the paper

@@ -27,12 +27,16 @@ def sweep_command(
     from vfcc.study.sweep import run_sweep
     from vfcc.study.sweep.progress import rich_progress
 
-    with user_errors():
-        if progress:
-            with rich_progress(f"sweep {config.name}") as callback:
-                result = run_sweep(config, out, scheduler=scheduler, workers=workers, progress=callback)
-        else:
-            result = run_sweep(config, out, scheduler=scheduler, workers=workers)
+    try:
+        with user_errors():
+            if progress:
+                with rich_progress(f"sweep {config.name}") as callback:
+                    result = run_sweep(config, out, scheduler=scheduler, workers=workers, progress=callback)
+            else:
+                result = run_sweep(config, out, scheduler=scheduler, workers=workers)
+    except KeyboardInterrupt:
+        typer.echo("interrupted: finished shards are kept; rerun the same command to resume", err=True)
+        raise typer.Exit(code=130) from None
     typer.echo(
         f"{result.n_cases} cases in {result.n_batches} batches: {len(result.computed_batches)} computed, "
         f"{len(result.skipped_batches)} already on disk; {result.elapsed:.1f} s"

@@ -213,27 +213,32 @@ def case_inputs(cfg: SweepConfig, case: str, design: DesignPoint) -> tuple[Struc
     return model, devices, controller
 
 
+def lqr_weights(cfg: SweepConfig, n_stories: int) -> tuple[np.ndarray, np.ndarray]:
+    """(R_x, R_f) before scaling: the paper's (presets) or uniform diagonals (``control.weights``)."""
+    from vfcc.control.lqr import paper_weights
+
+    if cfg.control.weights == "paper":
+        preset = _preset_name(cfg)
+        if preset is None:
+            raise ConfigError(
+                "sweep config",
+                "'control.weights' = 'paper' exists only for presets; use weights = 'uniform' "
+                "with state_weight and input_weight",
+            )
+        w = paper_weights(preset, n_stories=n_stories)
+        return w.state, w.input
+    assert cfg.control.input_weight is not None
+    return cfg.control.state_weight * np.eye(6 * n_stories), cfg.control.input_weight * np.eye(2 * n_stories)
+
+
 def lqr_gain_for(cfg: SweepConfig, design: DesignPoint, rx_scale: float, rf_scale: float) -> np.ndarray:
     """G_f of eq. 34 for the VFCC model of ``design`` with scaled weights (cached per process)."""
-    from vfcc.control.lqr import lqr_gain, paper_weights
+    from vfcc.control.lqr import lqr_gain
 
     model = vfcc_model(cfg, design)
 
     def build() -> np.ndarray:
-        if cfg.control.weights == "paper":
-            preset = _preset_name(cfg)
-            if preset is None:
-                raise ConfigError(
-                    "sweep config",
-                    "'control.weights' = 'paper' exists only for presets; use weights = 'uniform' "
-                    "with state_weight and input_weight",
-                )
-            w = paper_weights(preset, n_stories=model.n)
-            rx, rf = w.state, w.input
-        else:
-            assert cfg.control.input_weight is not None
-            rx = cfg.control.state_weight * np.eye(6 * model.n)
-            rf = cfg.control.input_weight * np.eye(2 * model.n)
+        rx, rf = lqr_weights(cfg, model.n)
         ss = model.state_space()
         return lqr_gain(A=ss.A, B=ss.B_f, state_weight=rx * rx_scale, input_weight=rf * rf_scale)
 
@@ -502,6 +507,8 @@ def check_plan(plan: SweepPlan, *, source: str = "sweep config") -> None:
             resolve_design(cfg, c.case, c.design)
             if c.case == "un":
                 conventional_model(cfg)
+            if c.case == "lqr":
+                lqr_weights(cfg, base_model(cfg).n)
         blast = cfg.hazards.blast
         if blast is not None:
             from vfcc.hazards.blast import BlastScenario, nodal_blast_pulses
