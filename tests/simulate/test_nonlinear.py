@@ -265,3 +265,38 @@ def test_divergence_is_a_typed_error_with_a_hint() -> None:
     exc = Excitation(dt=dt, ground_acceleration=3.0 * np.sin(2 * np.pi * 0.5 * t))
     with pytest.raises(SimulationError, match=r"diverged at dt = 0\.02 s; with these bumpers .* dt <= ~0\.00"):
         simulate(setup.model, exc, devices=setup.devices, controller=setup.controller)
+
+
+def test_bumper_contact_against_continuous_ode_solver() -> None:
+    """LuGre + elastic-unloading bumpers (small gap) against scipy's Radau on the continuous equations."""
+    from vfcc.devices.bumper import indentation, rubber_force
+
+    model = small_model()
+    bumper = BumperParameters(gap=0.004, thickness=0.1, stiffness=2e9, unloading="elastic")
+    devices = DeviceSet.uniform(6, friction=LUGRE, bumper=bumper)
+    dt = 2.5e-4
+    t = np.arange(0.0, 1.2 + 1e-9, dt)
+    ag = 4.0 * np.sin(2 * np.pi * 1.5 * t) * np.clip(t / 0.3, 0, 1)
+    ds = simulate(model, Excitation(dt=dt, ground_acceleration=ag), devices=devices)
+    assert float(ds.bumper_indentation.max()) > 1e-3
+    ss = model.state_space()
+    n = model.n
+
+    def rhs(time: float, y: np.ndarray) -> np.ndarray:
+        x, z = y[: 6 * n], y[6 * n :]
+        xc, vc = x[n : 3 * n], x[4 * n :]
+        f, zdot = lugre_force(z, vc, LUGRE.capacity, LUGRE)
+        x_r, xd, side = indentation(xc, vc, bumper)
+        f = f + side * rubber_force(x_r, xd, 1.0, bumper)
+        dx = ss.A @ x + ss.B_g[:, 0] * np.interp(time, t, ag) + ss.B_f @ f
+        return np.concatenate([dx, zdot])
+
+    sol = scipy.integrate.solve_ivp(
+        rhs, (0.0, t[-1]), np.zeros(8 * n), method="Radau", t_eval=t, rtol=1e-8, atol=1e-11, max_step=1e-3
+    )
+    assert sol.success
+    xc_ref = sol.y[n : 3 * n].T
+    xc = ds.cladding_displacement.values[0]
+    assert abs(np.abs(xc).max() - np.abs(xc_ref).max()) / np.abs(xc_ref).max() < 0.01
+    x_r_ref = np.abs(xc_ref).max() - bumper.gap  # peak indentation of the reference
+    assert float(ds.bumper_indentation.max()) == pytest.approx(x_r_ref, rel=0.02)
