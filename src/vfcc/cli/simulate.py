@@ -171,15 +171,19 @@ def simulate_command(
         typer.Option("--hazard", help="record:FILE.AT2 | blast:paper | blast:standard | wind:seed=N[,duration=S]"),
     ],
     case: Annotated[str, typer.Option("--case", help="Control case: un, on, off or lqr.")] = "on",
-    scale: Annotated[float, typer.Option("--scale", help="Factor on the hazard loads [-].")] = 1.0,
-    dt: Annotated[float | None, typer.Option("--dt", help="Integration step [s]; default per hazard.")] = None,
-    duration: Annotated[float | None, typer.Option("--duration", help="Simulated time [s].")] = None,
-    capacity: Annotated[float | None, typer.Option("--capacity", help="F_cp per connection [N].")] = None,
-    k_ce: Annotated[float | None, typer.Option("--k-ce", help="Connection modal stiffness k_ce [N/m].")] = None,
-    gap: Annotated[float | None, typer.Option("--gap", help="Cladding-rubber gap l_cr [m].")] = None,
-    thickness: Annotated[float | None, typer.Option("--thickness", help="Rubber thickness l_r [m].")] = None,
-    bumper_stiffness: Annotated[float | None, typer.Option("--bumper-stiffness", help="k_r [N/m^2.65].")] = None,
-    restitution: Annotated[float, typer.Option("--restitution", help="c_r0 of eq. 2 [-].")] = 0.6,
+    scale: Annotated[float, typer.Option("--scale", help="Factor on the hazard loads (-).")] = 1.0,
+    dt: Annotated[float | None, typer.Option("--dt", help="Integration step (s); default per hazard.")] = None,
+    duration: Annotated[float | None, typer.Option("--duration", help="Simulated time (s).")] = None,
+    capacity: Annotated[float | None, typer.Option("--capacity", help="F_cp per connection (N).")] = None,
+    k_ce: Annotated[float | None, typer.Option("--k-ce", help="Connection modal stiffness k_ce (N/m).")] = None,
+    gap: Annotated[float | None, typer.Option("--gap", help="Cladding-rubber gap l_cr (m).")] = None,
+    thickness: Annotated[float | None, typer.Option("--thickness", help="Rubber thickness l_r (m).")] = None,
+    bumper_stiffness: Annotated[
+        float | None, typer.Option("--bumper-stiffness", help="Impact stiffness k_r (N/m^2.65).")
+    ] = None,
+    restitution: Annotated[
+        float, typer.Option("--restitution", help="Coefficient of restitution c_r0 of eq. 2 (-).")
+    ] = 0.6,
     unloading: Annotated[str, typer.Option("--unloading", help="Bumper unloading: damped | elastic.")] = "damped",
     no_bumper: Annotated[bool, typer.Option("--no-bumper", help="Leave the rubber bumpers out.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Save the histories to this netCDF file.")] = None,
