@@ -299,12 +299,13 @@ def write_report(result: StudyResult, out_dir: Path) -> Path:
         rep.table(fnd, highlight="holds")
     if result.sensitivity:
         sens = pd.DataFrame(result.sensitivity)
-        written += [("Sensitivity", p) for p in write_table(sens, tables_dir, "blast_sensitivity", percent_columns=())]
-        rep.heading("Sensitivity of the blast results to unstated modelling choices")
+        written += [("Sensitivity", p) for p in write_table(sens, tables_dir, "sensitivity", percent_columns=())]
+        rep.heading("Sensitivity to modelling choices the paper does not state")
         rep.paragraph(
-            "Blast drift and UN blast acceleration depend on choices the paper does not state (bumper "
-            "unloading damping; how the conventional connector stiffness is split over nodes). Each row "
-            "re-runs one case with the alternative choice."
+            "Blast drift and UN blast acceleration depend on the bumper's unloading damping and on how the "
+            "conventional connector stiffness is split over the nodes; wind responses depend on the "
+            "gust-to-mean conversion of the design speed and on the simulated duration (the comfort "
+            "criterion refers to 1 h). Each row re-runs one case with the alternative choice."
         )
         rep.table(sens)
 

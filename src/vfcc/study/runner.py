@@ -336,6 +336,8 @@ def _run_building(building: str, cfg: StudyConfig, tick: ProgressCallback) -> _B
         if hazard == "Blast" and cfg.sensitivity:
             sensitivity.extend(_blast_sensitivity(builder, exc, peaks, building))
             tick(f"{building} Blast sensitivity")
+        if hazard == "Wind" and cfg.sensitivity:
+            sensitivity.extend(_wind_sensitivity(builder, cfg, peaks["UN"], building))
         runs.append(
             HazardRun(
                 building=building,
@@ -440,6 +442,50 @@ def _blast_sensitivity(
                 "accel_default": base[case]["accel"],
                 "accel_alternative": p["accel"],
                 "cladding_default": base[case]["cladding"],
+                "cladding_alternative": p["cladding"],
+            }
+        )
+    return rows
+
+
+def _wind_sensitivity(
+    builder: CaseBuilder, cfg: StudyConfig, base: dict[str, float], building: str
+) -> list[dict[str, object]]:
+    """UN wind peaks (linear, cheap) under the unstated wind choices: gust-to-mean conversion and duration."""
+    rows: list[dict[str, object]] = []
+    model = builder.setup("UN").model
+    drag = builder.preset.paper.drag_coefficient
+    alternatives: list[tuple[str, str, float]] = [
+        ("gust-to-mean conversion V_3s/V", "gust_to_mean", g) for g in (1.43, 1.0)
+    ]
+    alternatives.append(("duration × 6 (6 independent segments, seeds +0..5; 1 h for 600 s)", "segments", 6))
+    for label, key, value in alternatives:
+        if key == "segments":
+            p = {"drift": 0.0, "accel": 0.0, "cladding": 0.0}
+            for k in range(int(value)):
+                seg_cfg = replace(cfg, wind_seed=cfg.wind_seed + k)
+                exc, mean = _wind_excitation(model, seg_cfg, drag)
+                seg = _peaks(simulate(model, exc, initial_state=_static_state(model, mean)))
+                p = {q: max(p[q], seg[q]) for q in p}
+            default: object = f"{cfg.wind_duration:g} s, seed {cfg.wind_seed}"
+            shown: object = f"6 × {cfg.wind_duration:g} s"
+        else:
+            alt_cfg = replace(cfg, wind_site=replace(cfg.wind_site, gust_to_mean=value))
+            exc, mean = _wind_excitation(model, alt_cfg, drag)
+            p = _peaks(simulate(model, exc, initial_state=_static_state(model, mean)))
+            default, shown = getattr(cfg.wind_site, key), value
+        rows.append(
+            {
+                "building": building,
+                "case": "UN",
+                "choice": f"wind: {label}",
+                "default": str(default),
+                "alternative": str(shown),
+                "drift_default": base["drift"],
+                "drift_alternative": p["drift"],
+                "accel_default": base["accel"],
+                "accel_alternative": p["accel"],
+                "cladding_default": base["cladding"],
                 "cladding_alternative": p["cladding"],
             }
         )
