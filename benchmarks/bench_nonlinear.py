@@ -57,16 +57,6 @@ def main() -> None:
     print(f"model: sac20 + cladding ({model.n_dof} DOF, {2 * model.n_dof} states), LQR + LuGre on {n_fric} nodes")
     print(f"record: {label} x 1.64; steps: {ag.size - 1} at dt = {dt} s")
 
-    # whole public call
-    simulate(model, exc, devices=setup.devices, controller=setup.controller)  # compile / warm caches
-    times = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        ds = simulate(model, exc, devices=setup.devices, controller=setup.controller)
-        times.append(time.perf_counter() - t0)
-    t_sim = min(times)
-
-    # stepping loop alone
     ss = model.state_space()
     inputs = np.zeros((1, ag.size, 1 + 3 * model.n))
     inputs[0, :, 0] = ag
@@ -74,30 +64,46 @@ def main() -> None:
     active[0] = True
     disc = discretize(ss, dt, active_inputs=active, include_devices=True)
     x0 = np.zeros((1, 6 * model.n))
-    k_times = []
-    for _ in range(args.repeat):
+    linear_model = preset_model("sac20")  # same structure and k_c, no devices (OpenSees is linear)
+
+    def run_vfcc() -> float:
+        t0 = time.perf_counter()
+        simulate(model, exc, devices=setup.devices, controller=setup.controller)
+        return time.perf_counter() - t0
+
+    def run_loop() -> float:
         t0 = time.perf_counter()
         simulate_devices_compiled(model, disc, inputs, x0, setup.devices, setup.controller)
-        k_times.append(time.perf_counter() - t0)
-    t_kernel = min(k_times)
+        return time.perf_counter() - t0
 
+    ds = simulate(model, exc, devices=setup.devices, controller=setup.controller)  # compile / warm caches
+    run_loop()
     peak_drift = float(np.abs(ds.drift_ratio).max())
     print(
-        f"vfcc nonlinear LQR   : simulate {1e3 * t_sim:8.1f} ms, stepping loop {1e3 * t_kernel:8.1f} ms; "
-        f"peak drift {100 * peak_drift:.3f} %, peak cladding {float(np.abs(ds.cladding_displacement).max()):.3f} m"
+        f"vfcc result: peak drift {100 * peak_drift:.3f} %, "
+        f"peak cladding {float(np.abs(ds.cladding_displacement).max()):.3f} m"
     )
-    try:
-        linear_model = preset_model("sac20")  # same structure and k_c, no devices (OpenSees is linear)
-        ops_times = []
-        for _ in range(args.repeat):
-            _, elapsed = run_opensees(linear_model, ag, dt)
-            ops_times.append(elapsed)
-        t_ops = min(ops_times)
-    except (ImportError, RuntimeError) as exc_info:
-        print(f"OpenSeesPy unavailable ({exc_info}); install libblas3 liblapack3 and openseespy")
+    # interleaved repeats, so that a change of machine load affects both programs alike
+    t_sim, t_loop, t_ops = [], [], []
+    opensees = True
+    for _ in range(args.repeat):
+        t_sim.append(run_vfcc())
+        t_loop.append(run_loop())
+        if opensees:
+            try:
+                t_ops.append(run_opensees(linear_model, ag, dt)[1])
+            except (ImportError, RuntimeError) as exc_info:
+                print(f"OpenSeesPy unavailable ({exc_info}); install libblas3 liblapack3 and openseespy")
+                opensees = False
+    print(f"vfcc nonlinear LQR   : simulate {1e3 * min(t_sim):8.1f} ms, stepping loop {1e3 * min(t_loop):8.1f} ms")
+    if not t_ops:
         return
-    print(f"OpenSeesPy linear    : {1e3 * t_ops:8.1f} ms (analyze only)")
-    print(f"ratio OpenSeesPy / vfcc: {t_ops / t_sim:5.1f}x (whole simulate call), {t_ops / t_kernel:5.1f}x (loop)")
+    best = min(t_ops)
+    print(f"OpenSeesPy linear    : {1e3 * best:8.1f} ms (analyze only)")
+    print(
+        f"ratio OpenSeesPy / vfcc: {best / min(t_sim):5.1f}x (whole simulate call), "
+        f"{best / min(t_loop):5.1f}x (stepping loop); goal >= 10x"
+    )
 
 
 if __name__ == "__main__":
