@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.integrate
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vfcc.devices import _kernels as K
 from vfcc.devices.bumper import (
@@ -158,3 +160,25 @@ def test_gap_larger_than_spacing_raises() -> None:
 def test_invalid_bumper_parameters(kwargs: dict[str, object], field: str) -> None:
     with pytest.raises(InvalidInputError, match=field):
         bumper(**kwargs)
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    steps=st.lists(st.floats(-0.01, 0.01), min_size=1, max_size=80),
+    c_r0=st.floats(0.2, 0.95),
+    v_imp=st.floats(0.05, 8.0),
+    speed=st.floats(0.01, 10.0),
+)
+def test_bumper_never_injects_energy(steps: list[float], c_r0: float, v_imp: float, speed: float) -> None:
+    """Along any indentation path, (F − k_r x^2.65) dx ≥ 0 step by step: loading (post-yield included) is at
+    or above the elastic curve, unloading at or below it, so a closed cycle dissipates ∮F dx ≥ 0."""
+    b = bumper(restitution=c_r0)
+    x = 0.001
+    for dx in steps:
+        x_new = min(max(x + dx, 0.0), 0.9 * b.thickness)
+        step = x_new - x
+        mid = 0.5 * (x + x_new)
+        f = float(rubber_force(mid, np.sign(step) * speed, v_imp, b))
+        elastic = K_R * mid**2.65
+        assert (f - elastic) * step >= -1e-9 * abs(elastic * step)
+        x = x_new
