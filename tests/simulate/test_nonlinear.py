@@ -207,6 +207,19 @@ def test_device_force_bounded_by_static_level_on() -> None:
     assert float(np.abs(ds.device_force).max()) <= 1.3 * 27.2e3 * 1.05
 
 
+@pytest.mark.parametrize("case", ["on", "lqr"])
+def test_coupled_friction_work_never_below_recoverable_bristle_energy(case: str) -> None:
+    """In the coupled run each VFCC absorbs work: its cumulative work never drops below −max ½σ0 z²."""
+    setup = paper_case("sac9", case, bumper=False)
+    ds = simulate(setup.model, synthetic_motion(12, duration=8.0), devices=setup.devices, controller=setup.controller)
+    p = setup.devices.friction[0]
+    assert p is not None
+    stored_max = (p.static_ratio * p.capacity) ** 2 / (2 * p.sigma0)  # |z| ≤ F_s/σ0
+    work = ds.dissipated_energy.values
+    assert work.min() >= -stored_max
+    assert np.all(work[:, -1] > 100 * stored_max)  # and dissipates far more than it can store
+
+
 def test_devices_of_wrong_size_raise() -> None:
     setup = paper_case("sac9", "on")
     with pytest.raises(ShapeMismatchError, match="one entry per connection node"):
