@@ -108,20 +108,27 @@ def _client(scheduler: str | None, workers: int | None) -> Any:
     from distributed import Client
 
     stack = ExitStack()
-    if scheduler is None:
-        n = workers if workers is not None else (os.cpu_count() or 1)
-        if n < 1:
-            raise ConfigError("--workers", f"{n} is invalid; valid: >= 1")
-        cluster = stack.enter_context(local_cluster(n))
-        client = stack.enter_context(Client(cluster))
-    else:
-        if workers is not None:
-            raise ConfigError("--workers", "give --workers only without --scheduler (the cluster has its own)")
-        if Path(scheduler).is_file():
-            client = stack.enter_context(Client(scheduler_file=scheduler, timeout="30s"))
+    try:
+        if scheduler is None:
+            n = workers if workers is not None else (os.cpu_count() or 1)
+            if n < 1:
+                raise ConfigError("--workers", f"{n} is invalid; valid: >= 1")
+            cluster = stack.enter_context(local_cluster(n))
+            client = stack.enter_context(Client(cluster))
         else:
-            client = stack.enter_context(Client(scheduler, timeout="30s"))
-        client.wait_for_workers(1, timeout=60)
+            if workers is not None:
+                raise ConfigError("--workers", "give --workers only without --scheduler (the cluster has its own)")
+            try:
+                if Path(scheduler).is_file():
+                    client = stack.enter_context(Client(scheduler_file=scheduler, timeout="30s"))
+                else:
+                    client = stack.enter_context(Client(scheduler, timeout="30s"))
+                client.wait_for_workers(1, timeout=60)
+            except (OSError, TimeoutError) as exc:
+                raise ConfigError("--scheduler", f"cannot use the dask scheduler {scheduler!r}: {exc}") from exc
+    except BaseException:
+        stack.close()
+        raise
     return stack, client
 
 
