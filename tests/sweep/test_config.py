@@ -172,3 +172,14 @@ def test_building_file_needs_the_values_presets_take_from_table_2(tmp_path: Path
     ok = {**lqr, "control": {"weights": "uniform", "input_weight": 1e-12}}
     plan = plan_sweep(parse_sweep_config(ok, source=src, base_dir=tmp_path), source=src)
     assert plan.n_cases == 1 and plan.config.building == str(tmp_path / "office.toml")
+
+
+def test_a_result_folder_belongs_to_one_sweep(small_config: Callable[..., dict[str, Any]], tmp_path: Path) -> None:
+    from vfcc.study.sweep.shards import prepare_out_dir
+
+    plan = plan_sweep(parse_sweep_config(small_config()))
+    prepare_out_dir(tmp_path / "out", plan)
+    prepare_out_dir(tmp_path / "out", plan)  # the same sweep: fine (resume)
+    other = plan_sweep(parse_sweep_config(small_config(seed=5)))
+    with pytest.raises(ConfigError, match="holds the results of a different sweep"):
+        prepare_out_dir(tmp_path / "out", other)
