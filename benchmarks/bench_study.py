@@ -23,7 +23,7 @@ import scipy.signal
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from vfcc.study.cases import CaseBuilder
+from vfcc.control.cases import CaseBuilder
 from vfcc.study.report import write_report
 from vfcc.study.runner import StudyConfig, run_study
 

@@ -14,8 +14,9 @@ from typer.testing import CliRunner
 
 from vfcc import G
 from vfcc.cli import app
+from vfcc.control.cases import CaseBuilder, ConnectionParameters
+from vfcc.control.semiactive import resolve_case
 from vfcc.errors import InvalidInputError, UnknownPresetError
-from vfcc.study.cases import CaseBuilder, ConnectionParameters, resolve_case_name
 from vfcc.study.paper_tables import paper_index, paper_response
 from vfcc.study.report import write_report
 from vfcc.study.runner import StudyConfig, run_study
@@ -103,11 +104,12 @@ def test_bad_study_inputs_are_typed_errors(tmp_path: Path) -> None:
         StudyConfig(record_dir=tmp_path / "missing")
     with pytest.raises(InvalidInputError, match=r"wind_duration = -1\.0"):
         StudyConfig(wind_duration=-1.0)
-    with pytest.raises(UnknownPresetError, match="unknown case 'pid'"):
-        resolve_case_name("pid")
-    bad = ConnectionParameters(k_ce=8e5, capacity=2e4, spacing=0.3, gap=0.4, thickness=0.1, bumper_stiffness=1e9)
+    with pytest.raises(UnknownPresetError, match="unknown control case 'pid'"):
+        resolve_case("pid")
     with pytest.raises(InvalidInputError, match=r"gap = 0\.4 .*l_cr < l_c"):
-        CaseBuilder("sac9", bad)
+        ConnectionParameters(k_ce=8e5, capacity=2e4, spacing=0.3, gap=0.4, thickness=0.1, bumper_stiffness=1e9)
+    with pytest.raises(InvalidInputError, match=r"capacity = -1\.0"):
+        CaseBuilder("sac9", ConnectionParameters.from_paper("sac9", capacity=-1.0))
     result = CliRunner().invoke(app, ["reproduce", "--out", str(tmp_path), "--building", "sac3"])
     assert result.exit_code == 2 and "--building" in result.output
 

@@ -1,37 +1,175 @@
-"""The paper's control cases (§5.1.3) assembled for an example building: model, devices, controller.
+"""The paper's control cases (§5.1.3) assembled for a building: model, devices, controller.
 
 - ``"un"``: conventional bearing/tie-back connectors (:meth:`Connection.conventional`), no VFCC and no
-  bumper (the devices set is empty, so the run still reports device and energy variables);
+  bumper (the device set is empty: ``CaseSetup.is_linear``);
 - ``"on"``: VFCC connection (k_c = k_ce/2, c_c0 = 0, ASSUMED) with LuGre friction at the capacity F_cp
   and rubber bumpers;
 - ``"off"``: the same devices at the minimum friction level (a bound, not in the paper);
 - ``"lqr"``: the same devices, F_req = −G_f X with the paper's weights, clipped by eq. 36.
 
-Defaults are the paper's Table 2 values of the building (F_cp per connection, k_ce, l_cr, l_r, k_r,
-m_b), each overridable.
+:class:`ConnectionParameters` carries the connection (from the paper's Table 2, or from a design);
+:class:`CaseOptions` the modelling choices the paper does not state. :class:`CaseBuilder` builds the
+setups of one building and computes the LQR gain once; :func:`paper_case` is the one-call form.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
 
-from vfcc._validation import positive_float
+from vfcc._validation import FloatArray, positive_float
 from vfcc.devices.bumper import DEFAULT_RESTITUTION, BumperParameters, BumperSides, Unloading
 from vfcc.devices.connectors import DeviceSet
 from vfcc.devices.lugre import LuGreParameters
-from vfcc.structure import Connection, StructureModel, get_preset, preset_model
+from vfcc.errors import InvalidInputError
+from vfcc.structure import BuildingPreset, Cladding, Connection, StructureModel, get_preset
+from vfcc.structure.cladding import ConventionalSplit
 from vfcc.structure.model import PanelMassModel
 
 from .lqr import LQRWeights, lqr_gain, paper_weights
 from .semiactive import CaseName, Controller, resolve_case
 
 
+@dataclass(frozen=True)
+class ConnectionParameters:
+    """The VFCC connection of one building.
+
+    Attributes
+    ----------
+    k_ce:
+        Cladding modal stiffness k_ce [N/m]; k_c = k_ce/2 per node (paper §3.1.2).
+    capacity:
+        Friction capacity F_cp of one connection [N] (Table 2's value, which is per connection,
+        REFERENCE I-4).
+    spacing, gap, thickness:
+        l_c, l_cr and l_r [m] (l_cr < l_c).
+    bumper_stiffness:
+        k_r [N/m^2.65] (REFERENCE I-6).
+    connection_damping:
+        c_c0 per node [N s/m] (ASSUMED 0: the connection's damping comes from friction).
+    source:
+        Where the values come from, for reports.
+    """
+
+    k_ce: float
+    capacity: float
+    spacing: float
+    gap: float
+    thickness: float
+    bumper_stiffness: float
+    connection_damping: float = 0.0
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        positive_float("k_ce", self.k_ce, unit="N/m")
+        positive_float("capacity", self.capacity, unit="N (friction capacity F_cp per connection)")
+        l_c = positive_float("spacing", self.spacing, unit="m (structure–cladding spacing l_c)")
+        l_cr = positive_float("gap", self.gap, unit="m (cladding–rubber distance l_cr)")
+        positive_float("thickness", self.thickness, unit="m (rubber thickness l_r)")
+        positive_float("bumper_stiffness", self.bumper_stiffness, unit="N/m^2.65")
+        positive_float("connection_damping", self.connection_damping, unit="N s/m", allow_zero=True)
+        if l_cr >= l_c:
+            raise InvalidInputError("gap", l_cr, f"< spacing l_c = {l_c} m (l_cr < l_c)")
+
+    @classmethod
+    def from_paper(cls, preset: BuildingPreset | str, **overrides: Any) -> ConnectionParameters:
+        """Table 2 of the paper for ``preset``, with any field overridden."""
+        pre = get_preset(preset) if isinstance(preset, str) else preset
+        p = pre.paper
+        values: dict[str, Any] = dict(
+            k_ce=p.k_ce,
+            capacity=p.F_cp,
+            spacing=p.l_c,
+            gap=p.l_cr,
+            thickness=p.l_r,
+            bumper_stiffness=p.k_r,
+            source="paper Table 2",
+        )
+        changed = {k: v for k, v in overrides.items() if v is not None}
+        if changed:
+            values.update(changed)
+            values["source"] = "paper Table 2 with " + ", ".join(sorted(changed))
+        return cls(**values)
+
+    @classmethod
+    def from_design(cls, design: Any) -> ConnectionParameters:
+        """From a :class:`vfcc.design.procedure.Design` (F_cp per connection, REFERENCE I-4)."""
+        return cls(
+            k_ce=float(design.k_ce),
+            capacity=float(design.F_cp),
+            spacing=float(design.l_c),
+            gap=float(design.l_cr),
+            thickness=float(design.l_r),
+            bumper_stiffness=float(design.k_r),
+            source="design procedure (eqs. 28–30, bumper sizing)",
+        )
+
+
+@dataclass(frozen=True)
+class CaseOptions:
+    """Modelling choices of the cases that the paper does not state (all ASSUMED, reported).
+
+    Attributes
+    ----------
+    conventional_split:
+        How the UN connectors' stiffness is split over the nodes (see ``Connection.conventional``).
+    bearing_stiffness, tieback_stiffness:
+        Stiffness of one conventional connector [N/m] (REFERENCE I-7: 2335 and 39 kN/mm).
+    bumper:
+        Include the rubber bumpers (ON, OFF, LQR).
+    bumper_unloading:
+        ``"damped"`` (eq. 2) or ``"elastic"``.
+    bumper_restitution:
+        c_r0 of eq. 2 [-].
+    bumper_sides:
+        Bumpers on ``"both"`` sides of each connection or only one side.
+    lugre_options:
+        Extra :meth:`LuGreParameters.from_capacity` options (``static_ratio``, ``stribeck_velocity``,
+        ``presliding_displacement``, ``actuator_time_constant``…).
+    lqr_state_weight_scale, lqr_input_weight_scale:
+        Factors on the paper's R_x and R_f (1.0 = as printed).
+    panel_mass:
+        ``"lumped"`` (default) or ``"rigid_bar"``.
+    """
+
+    conventional_split: ConventionalSplit = "by_type"
+    bearing_stiffness: float = 2335e6
+    tieback_stiffness: float = 39e6
+    bumper: bool = True
+    bumper_unloading: Unloading = "damped"
+    bumper_restitution: float = DEFAULT_RESTITUTION
+    bumper_sides: BumperSides = "both"
+    lugre_options: dict[str, Any] = field(default_factory=dict)
+    lqr_state_weight_scale: float = 1.0
+    lqr_input_weight_scale: float = 1.0
+    panel_mass: PanelMassModel = "lumped"
+
+    def describe(self) -> list[str]:
+        """Human-readable list of the choices, for reports."""
+        lines = [
+            f"UN connectors: bearing {self.bearing_stiffness / 1e6:g} kN/mm, tie-back "
+            f"{self.tieback_stiffness / 1e6:g} kN/mm (REFERENCE I-7), split '{self.conventional_split}'",
+            (
+                f"bumper unloading '{self.bumper_unloading}' (c_r0 = {self.bumper_restitution}), "
+                f"bumpers on side(s) '{self.bumper_sides}'"
+            )
+            if self.bumper
+            else "no rubber bumpers",
+            f"LQR weights: {self.lqr_state_weight_scale:g} × R_x and {self.lqr_input_weight_scale:g} × R_f "
+            "of the paper",
+            f"panel mass model '{self.panel_mass}'",
+        ]
+        if self.lugre_options:
+            lines.append(f"LuGre options {self.lugre_options}")
+        return lines
+
+
 @dataclass(frozen=True, eq=False)
 class CaseSetup:
     """Everything :func:`vfcc.simulate.run.simulate` needs for one control case.
 
-    Call ``simulate(setup.model, excitation, devices=setup.devices, controller=setup.controller)``.
+    Call ``simulate(setup.model, excitation, devices=setup.devices, controller=setup.controller)``; for
+    the UN case (``is_linear``), ``devices=None`` gives the same response through the faster linear path.
     """
 
     name: CaseName
@@ -39,6 +177,136 @@ class CaseSetup:
     devices: DeviceSet
     controller: Controller
     description: str
+
+    @property
+    def label(self) -> str:
+        """The paper's label: ``"UN"``, ``"ON"``, ``"OFF"`` or ``"LQR"``."""
+        return self.name.upper()
+
+    @property
+    def is_linear(self) -> bool:
+        """True when the case has neither friction elements nor bumpers (UN)."""
+        return not (bool(self.devices.has_friction.any()) or bool(self.devices.has_bumper.any()))
+
+
+class CaseBuilder:
+    """Builds the UN/ON/OFF/LQR setups of one building; the LQR gain is computed once.
+
+    Parameters
+    ----------
+    preset:
+        Example building (``"sac9"``, ``"sac20"`` or a :class:`BuildingPreset`).
+    connection:
+        The VFCC connection; default the paper's Table 2.
+    options:
+        Unstated modelling choices (:class:`CaseOptions`).
+    weights:
+        LQR weights; default the paper's (§5.1.3).
+    """
+
+    def __init__(
+        self,
+        preset: BuildingPreset | str,
+        connection: ConnectionParameters | None = None,
+        options: CaseOptions | None = None,
+        *,
+        weights: LQRWeights | None = None,
+    ) -> None:
+        self.preset = get_preset(preset) if isinstance(preset, str) else preset
+        self.connection = connection or ConnectionParameters.from_paper(self.preset)
+        self.options = options or CaseOptions()
+        self._weights = weights
+        self._gain: FloatArray | None = None
+        o, c = self.options, self.connection
+        building = self.preset.building
+        n = building.n_stories
+        self.cladding = Cladding.from_facade(building, facade_length=self.preset.facade_length)
+        self.vfcc_model = StructureModel(
+            building=building,
+            cladding=self.cladding,
+            connection=Connection.from_modal(
+                2 * n,
+                k_ce=c.k_ce,
+                c_ce=2.0 * c.connection_damping,
+                label=f"VFCC k_c = {c.k_ce / 2e3:.1f} kN/m, c_c0 = {c.connection_damping:g} N s/m ({c.source})",
+            ),
+            panel_mass=o.panel_mass,
+        )
+        self.un_model = StructureModel(
+            building=building,
+            cladding=self.cladding,
+            connection=Connection.conventional(
+                n,
+                connectors_per_floor=self.preset.paper.conventional_connectors_per_floor,
+                bearing_stiffness=o.bearing_stiffness,
+                tieback_stiffness=o.tieback_stiffness,
+                split=o.conventional_split,
+            ),
+            panel_mass=o.panel_mass,
+        )
+
+    def devices(self) -> DeviceSet:
+        """LuGre friction at F_cp (and rubber bumpers unless disabled) at every node."""
+        c, o = self.connection, self.options
+        friction = LuGreParameters.from_capacity(capacity=c.capacity, mass=self.cladding.m_b, **o.lugre_options)
+        bumper = (
+            BumperParameters(
+                gap=c.gap,
+                thickness=c.thickness,
+                stiffness=c.bumper_stiffness,
+                restitution=o.bumper_restitution,
+                unloading=o.bumper_unloading,
+                sides=o.bumper_sides,
+            )
+            if o.bumper
+            else None
+        )
+        return DeviceSet.uniform(self.vfcc_model.n_nodes, friction=friction, bumper=bumper)
+
+    def lqr_gain(self) -> FloatArray:
+        """G_f from the paper's weights (scaled by the options) on the VFCC model [N/m, N s/m]."""
+        if self._gain is None:
+            n = self.preset.building.n_stories
+            w = self._weights or paper_weights(self.preset.name, n_stories=n)
+            w.check_sizes(n_states=6 * n, n_inputs=2 * n)
+            ss = self.vfcc_model.state_space()
+            self._gain = lqr_gain(
+                A=ss.A,
+                B=ss.B_f,
+                state_weight=self.options.lqr_state_weight_scale * w.state,
+                input_weight=self.options.lqr_input_weight_scale * w.input,
+            )
+        return self._gain
+
+    def setup(self, case: str) -> CaseSetup:
+        """The model, devices and controller of ``case`` (``un``, ``on``, ``off``, ``lqr``; any case)."""
+        name = resolve_case(case)
+        if name == "un":
+            return CaseSetup(
+                name=name,
+                model=self.un_model,
+                devices=DeviceSet.uniform(self.un_model.n_nodes),
+                controller=Controller.passive_off(),
+                description=f"UN: {self.un_model.connection.label}",
+            )
+        devices = self.devices()
+        if name == "on":
+            controller = Controller.passive_on()
+        elif name == "off":
+            controller = Controller.passive_off()
+        else:
+            controller = Controller.clipped_lqr(self.lqr_gain())
+        c, o = self.connection, self.options
+        text = f"{name.upper()}: LuGre F_cp = {c.capacity / 1e3:.1f} kN per connection, " + (
+            f"bumper l_cr = {c.gap} m, l_r = {c.thickness} m, {o.bumper_unloading} unloading"
+            if o.bumper
+            else "no bumper"
+        )
+        return CaseSetup(name=name, model=self.vfcc_model, devices=devices, controller=controller, description=text)
+
+    def with_options(self, **changes: Any) -> CaseBuilder:
+        """A builder with some :class:`CaseOptions` changed (for sensitivity studies)."""
+        return CaseBuilder(self.preset, self.connection, replace(self.options, **changes), weights=self._weights)
 
 
 def paper_case(
@@ -58,79 +326,36 @@ def paper_case(
     lugre_options: dict[str, Any] | None = None,
     weights: LQRWeights | None = None,
     panel_mass: PanelMassModel = "lumped",
+    conventional_split: Literal["by_type", "uniform"] = "by_type",
 ) -> CaseSetup:
     """Model, devices and controller of ``case`` (``"un"``, ``"on"``, ``"off"``, ``"lqr"``) for ``building``.
 
-    Parameters
-    ----------
-    building:
-        ``"sac9"`` or ``"sac20"``.
-    case:
-        Control case name (case-insensitive).
-    capacity:
-        F_cp per connection [N]; default Table 2 (27.2 kN, 34.3 kN; REFERENCE I-4).
-    k_ce:
-        Connection modal stiffness [N/m] (k_c = k_ce/2 per node); default Table 2.
-    connection_damping:
-        c_c0 per node [N s/m] (ASSUMED 0).
-    gap, thickness:
-        l_cr and l_r [m]; default Table 2.
-    bumper_stiffness:
-        k_r [N/m^2.65]; default Table 2 (I-6).
-    bumper:
-        Include the rubber bumpers (ON, OFF, LQR).
-    restitution, unloading, bumper_sides:
-        See :class:`vfcc.devices.bumper.BumperParameters`.
-    lugre_options:
-        Extra :meth:`LuGreParameters.from_capacity` options (``static_ratio``, ``stribeck_velocity``,
-        ``presliding_displacement``, ``actuator_time_constant``…).
-    weights:
-        LQR weights; default the paper's (§5.1.3).
-    panel_mass:
-        ``"lumped"`` (default) or ``"rigid_bar"``.
+    Defaults are the paper's Table 2 values (F_cp per connection 27.2/34.3 kN, k_ce, l_cr, l_r, k_r,
+    REFERENCE I-4, I-6); every argument overrides one of them or one :class:`CaseOptions` field.
+    ``thickness`` changes l_r and so l_c = l_cr + l_r.
     """
-    name = resolve_case(case)
     preset = get_preset(building)
-    paper = preset.paper
-    n = preset.building.n_stories
-    if name == "un":
-        model = preset_model(building, connection="conventional", panel_mass=panel_mass)
-        return CaseSetup(
-            name=name,
-            model=model,
-            devices=DeviceSet.uniform(model.n_nodes),
-            controller=Controller.passive_off(),
-            description=f"UN: {model.connection.label}",
-        )
-    k = paper.k_ce if k_ce is None else positive_float("k_ce", k_ce, unit="N/m")
-    c = positive_float("connection_damping", connection_damping, unit="N s/m", allow_zero=True)
-    connection = Connection.from_modal(
-        2 * n, k_ce=k, c_ce=2.0 * c, label=f"VFCC k_c = {k / 2e3:.1f} kN/m, c_c0 = {c:g} N s/m"
+    p = preset.paper
+    l_cr = p.l_cr if gap is None else gap
+    l_r = p.l_r if thickness is None else thickness
+    connection = ConnectionParameters.from_paper(
+        preset,
+        capacity=capacity,
+        k_ce=k_ce,
+        gap=gap,
+        thickness=thickness,
+        spacing=float(l_cr + l_r) if (gap is not None or thickness is not None) else None,
+        bumper_stiffness=bumper_stiffness,
+        connection_damping=connection_damping or None,
     )
-    model = preset_model(building, connection=connection, panel_mass=panel_mass)
-    f_cp = paper.F_cp if capacity is None else positive_float("capacity", capacity, unit="N")
-    friction = LuGreParameters.from_capacity(capacity=f_cp, mass=model.cladding.m_b, **(lugre_options or {}))
-    bump = None
-    if bumper:
-        bump = BumperParameters(
-            gap=paper.l_cr if gap is None else gap,
-            thickness=paper.l_r if thickness is None else thickness,
-            stiffness=paper.k_r if bumper_stiffness is None else bumper_stiffness,
-            restitution=restitution,
-            unloading=unloading,
-            sides=bumper_sides,
-        )
-    devices = DeviceSet.uniform(model.n_nodes, friction=friction, bumper=bump)
-    if name == "on":
-        controller = Controller.passive_on()
-    elif name == "off":
-        controller = Controller.passive_off()
-    else:
-        w = paper_weights(preset.name, n_stories=n) if weights is None else weights
-        w.check_sizes(n_states=6 * n, n_inputs=2 * n)
-        ss = model.state_space()
-        controller = Controller.clipped_lqr(lqr_gain(A=ss.A, B=ss.B_f, state_weight=w.state, input_weight=w.input))
-    text = f"{name.upper()}: LuGre F_cp = {f_cp / 1e3:.1f} kN per connection, " + (
-        f"bumper l_cr = {bump.gap} m, l_r = {bump.thickness} m, {unloading} unloading" if bump else "no bumper"
+    options = CaseOptions(
+        bumper=bumper,
+        bumper_restitution=restitution,
+        bumper_unloading=unloading,
+        bumper_sides=bumper_sides,
+        lugre_options=dict(lugre_options or {}),
+        panel_mass=panel_mass,
+        conventional_split=conventional_split,
     )
-    return CaseSetup(name=name, model=model, devices=devices, controller=controller, description=text)
+    return CaseBuilder(preset, connection, options, weights=weights).setup(case)
+

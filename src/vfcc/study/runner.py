@@ -17,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from vfcc._validation import positive_float
+from vfcc.control.cases import CaseBuilder, CaseOptions, ConnectionParameters
 from vfcc.errors import InvalidInputError, UnknownPresetError
 from vfcc.hazards.blast import BlastScenario, blast_node_loads, blast_preset
 from vfcc.hazards.suite import MotionSuite, paper_suite
@@ -25,8 +26,10 @@ from vfcc.simulate import Excitation, simulate
 from vfcc.simulate._nonlinear import DEFAULT_TIME_STEPS
 from vfcc.structure import PRESET_NAMES, StructureModel, get_preset
 
-from .cases import CASE_NAMES, CaseBuilder, CaseOptions, ConnectionParameters
 from .paper_tables import HAZARDS
+
+#: The paper's cases (no LQR under blast).
+STUDY_CASES: tuple[str, ...] = ("UN", "ON", "LQR")
 
 Parameters = Literal["paper", "design"]
 Scaling = Literal["paper", "design"]
@@ -242,15 +245,7 @@ def _connection_parameters(
     designs[building] = d
     if cfg.parameters == "paper":
         return ConnectionParameters.from_paper(preset)
-    return ConnectionParameters(
-        k_ce=float(d.k_ce),
-        capacity=float(d.F_cp),
-        spacing=float(d.l_c),
-        gap=float(d.l_cr),
-        thickness=float(d.l_r),
-        bumper_stiffness=float(d.k_r),
-        source="design procedure (eqs. 28–30, bumper sizing)",
-    )
+    return ConnectionParameters.from_design(d)
 
 
 ProgressCallback = Callable[[str], None]
@@ -284,7 +279,7 @@ def _run_building(building: str, cfg: StudyConfig, tick: ProgressCallback) -> _B
     sensitivity: list[dict[str, object]] = []
     for hazard in cfg.hazards:
         t0 = time.perf_counter()
-        cases: Sequence[str] = CASE_NAMES if hazard != "Blast" else ("UN", "ON")
+        cases: Sequence[str] = STUDY_CASES if hazard != "Blast" else ("UN", "ON")
         initial: dict[str, np.ndarray | None] = {c: None for c in cases}
         scale: float | None = None
         if hazard == "Wind":
@@ -325,8 +320,8 @@ def _run_building(building: str, cfg: StudyConfig, tick: ProgressCallback) -> _B
                 setup.model,
                 exc,
                 initial_state=initial[c],
-                devices=setup.devices,
-                controller=setup.controller,
+                devices=None if setup.is_linear else setup.devices,
+                controller=None if setup.is_linear else setup.controller,
             )
             peaks[c] = _peaks(ds)
             profiles[c] = _profiles(ds)
@@ -427,7 +422,12 @@ def _blast_sensitivity(
     ):  # fmt: skip
         alt = builder.with_options(**changes)
         setup = alt.setup(case)
-        ds = simulate(setup.model, exc, devices=setup.devices, controller=setup.controller)
+        ds = simulate(
+            setup.model,
+            exc,
+            devices=None if setup.is_linear else setup.devices,
+            controller=None if setup.is_linear else setup.controller,
+        )
         p = _peaks(ds)
         (key, value), = changes.items()
         rows.append(
