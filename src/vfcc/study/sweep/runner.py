@@ -338,8 +338,27 @@ def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndar
 
 
 # ---------------------------------------------------------------------------------------------- runs
+#: State values (records × steps × 6n) per simulate call: larger batches of long records run slower
+#: (measured on sac20, 60 s at 5 ms: 79 ms/simulation alone or 5 per call, 110 ms with 10 per call).
+MAX_STATE_VALUES_PER_CALL = 8_000_000
+
+
 def _group_key(c: CaseSpec) -> tuple[str, str]:
     return (c.case, c.design.key)
+
+
+def _calls(config: SweepConfig, cases: Sequence[CaseSpec]) -> list[list[CaseSpec]]:
+    """Cases grouped by (case, design) and cut so that one call holds at most the state budget."""
+    groups: dict[tuple[str, str], list[CaseSpec]] = {}
+    for c in cases:
+        groups.setdefault(_group_key(c), []).append(c)
+    n_states = 6 * base_model(config).n
+    out: list[list[CaseSpec]] = []
+    for group in groups.values():
+        per_record = group[0].hazard.n_steps * n_states
+        size = max(1, MAX_STATE_VALUES_PER_CALL // per_record)
+        out.extend(group[i : i + size] for i in range(0, len(group), size))
+    return out
 
 
 def _peak(ds: xr.Dataset, name: str, dims: tuple[str, ...]) -> np.ndarray:
@@ -402,7 +421,8 @@ def _row(config: SweepConfig, c: CaseSpec) -> dict[str, Any]:
 def run_cases(
     config: SweepConfig, cases: Sequence[CaseSpec], *, histories: bool = False
 ) -> tuple[pd.DataFrame, xr.Dataset | None]:
-    """Simulate ``cases`` in this process; one :func:`vfcc.simulate.run.simulate` call per (case, design).
+    """Simulate ``cases`` in this process; one :func:`vfcc.simulate.run.simulate` call per (case, design)
+    (cut into calls of at most :data:`MAX_STATE_VALUES_PER_CALL` state values).
 
     Returns the metric rows (one per case, in the order of ``cases``) and, with ``histories``, the time
     histories stacked along a ``case`` dimension (all cases must share one time grid). A case whose
@@ -414,11 +434,8 @@ def run_cases(
 
     rows: dict[int, dict[str, Any]] = {c.index: _row(config, c) for c in cases}
     hist: dict[int, xr.Dataset] = {}
-    groups: dict[tuple[str, str], list[CaseSpec]] = {}
-    for c in cases:
-        groups.setdefault(_group_key(c), []).append(c)
     runs: list[tuple[list[CaseSpec], xr.Dataset, float]] = []
-    for group in groups.values():
+    for group in _calls(config, cases):
         try:
             runs.append((group, *_simulate_group(config, group)))
         except SimulationError:  # find the failing case(s): one call per case
