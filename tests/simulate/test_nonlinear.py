@@ -251,17 +251,16 @@ def test_energy_kernel_matches_numpy_twin() -> None:
 
 
 def test_default_wind_dt_is_converged() -> None:
-    from vfcc.cli.simulate import build_excitation
+    from vfcc.hazards.excitations import static_wind_state, wind_excitation
+    from vfcc.hazards.wind import WindSite
 
     setup = paper_case("sac9", "on")  # passive-on: stick–slip makes the acceleration the most dt-sensitive
     dt = DEFAULT_TIME_STEPS["wind"]
     runs = []
     for step in (dt, dt / 2):
-        exc, kind = build_excitation(
-            "wind:seed=1,duration=60", setup.model, drag_coefficient=1.4, scale=1.0, dt=step, duration=None
-        )
-        assert kind == "wind"
-        runs.append(simulate(setup.model, exc, devices=setup.devices, controller=setup.controller))
+        exc, mean = wind_excitation(WindSite(), setup.model, 1.4, duration=60.0, dt=step, seed=1)
+        x0 = static_wind_state(setup.model, mean)
+        runs.append(simulate(setup.model, exc, initial_state=x0, devices=setup.devices, controller=setup.controller))
     change = np.abs(_peaks(runs[0]) - _peaks(runs[1])) / _peaks(runs[1])
     assert change.max() < 0.01, change
 

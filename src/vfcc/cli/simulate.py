@@ -24,8 +24,6 @@ from ._common import print_json, user_errors
 #: Default simulated durations [s] when the hazard has no natural end (ASSUMED).
 DEFAULT_BLAST_DURATION = 10.0
 DEFAULT_WIND_DURATION = 600.0
-#: Sampling step of the generated wind field before interpolation to the integration step [s].
-WIND_FIELD_DT = 0.05
 
 
 def _parse_options(text: str, spec: str) -> dict[str, str]:
@@ -46,9 +44,12 @@ def build_excitation(
     scale: float,
     dt: float | None,
     duration: float | None,
-) -> tuple[Any, str]:
-    """The :class:`Excitation` of a ``--hazard`` spec and its hazard kind (seismic, blast, wind)."""
-    from vfcc.simulate import Excitation
+) -> tuple[Any, str, Any]:
+    """The excitation of a ``--hazard`` spec, its kind (seismic, blast, wind) and the initial state.
+
+    Wind runs start from the static equilibrium under the mean wind; the others at rest (None).
+    """
+    from vfcc.hazards import excitations
     from vfcc.simulate._nonlinear import DEFAULT_TIME_STEPS
 
     kind, _, rest = spec.partition(":")
@@ -58,31 +59,20 @@ def build_excitation(
 
         if not rest:
             raise InvalidInputError("--hazard", spec, "record:PATH to a PEER AT2 file")
-        motion = read_at2(Path(rest)).scaled(scale)
-        exc = Excitation(
-            dt=motion.dt,
-            ground_acceleration=motion.acceleration,
-            name=f"{motion.name or Path(rest).stem} x{scale:g}",
-            source=motion.source,
-        )
+        motion = read_at2(Path(rest))
         step = dt or DEFAULT_TIME_STEPS["seismic"]
-        exc = exc.resampled(step) if abs(step - exc.dt) > 1e-12 else exc
-        return exc, "seismic"
+        return excitations.seismic_excitation(motion, dt=step, scale=scale), "seismic", None
     if kind == "blast":
-        from vfcc.hazards.blast import blast_node_loads, blast_preset
+        from vfcc.hazards.blast import blast_preset
 
         scenario = blast_preset(rest or "paper")
         step = dt or DEFAULT_TIME_STEPS["blast"]
-        loads = blast_node_loads(
-            scenario,
-            model.node_elevations,
-            model.node_areas,
-            dt=step,
-            duration=duration or DEFAULT_BLAST_DURATION,
+        exc = excitations.blast_excitation(
+            scenario, model, dt=step, duration=duration or DEFAULT_BLAST_DURATION, scale=scale
         )
-        return Excitation(dt=step, node_loads=scale * loads, name=f"blast:{rest or 'paper'}", source="blast"), "blast"
+        return exc, "blast", None
     if kind == "wind":
-        from vfcc.hazards.wind import WindSite, wind_floor_loads
+        from vfcc.hazards.wind import WindSite
 
         opts = _parse_options(rest, spec)
         unknown = set(opts) - {"seed", "duration"}
@@ -90,17 +80,16 @@ def build_excitation(
             raise InvalidInputError("--hazard", spec, "wind options seed=INT and duration=SECONDS only")
         seed = int(opts.get("seed", "1"))
         length = float(opts.get("duration", duration or DEFAULT_WIND_DURATION))
-        loads = wind_floor_loads(
+        exc, mean = excitations.wind_excitation(
             WindSite(),
-            model.building.floor_elevations,
-            model.cladding.panel_areas,
+            model,
             drag_coefficient,
             duration=length,
-            dt=WIND_FIELD_DT,
+            dt=dt or DEFAULT_TIME_STEPS["wind"],
             seed=seed,
+            scale=scale,
         )
-        exc = Excitation(dt=WIND_FIELD_DT, floor_loads=scale * loads, name=f"wind seed={seed}", source="wind")
-        return exc.resampled(dt or DEFAULT_TIME_STEPS["wind"]), "wind"
+        return exc, "wind", excitations.static_wind_state(model, mean)
     raise InvalidInputError(
         "--hazard", spec, "record:FILE.AT2, blast:paper | blast:standard, or wind:seed=N[,duration=S]"
     )
@@ -125,11 +114,18 @@ def run_simulation(
 
     setup = paper_case(building, case, **(overrides or {}))
     paper = get_preset(building).paper
-    exc, kind = build_excitation(
+    exc, kind, initial = build_excitation(
         hazard, setup.model, drag_coefficient=paper.drag_coefficient, scale=scale, dt=dt, duration=duration
     )
     sim_duration = duration if kind != "blast" else None
-    ds = simulate(setup.model, exc, devices=setup.devices, controller=setup.controller, duration=sim_duration)
+    ds = simulate(
+        setup.model,
+        exc,
+        duration=sim_duration,
+        initial_state=initial,
+        devices=setup.devices,
+        controller=setup.controller,
+    )
     peaks = {k: float(v.values[0]) for k, v in peak_responses(ds).items()}
     balance = energy_balance(ds)
     summary = {

@@ -19,9 +19,16 @@ import xarray as xr
 from vfcc._validation import positive_float
 from vfcc.control.cases import CaseBuilder, CaseOptions, ConnectionParameters
 from vfcc.errors import InvalidInputError, UnknownPresetError
-from vfcc.hazards.blast import BlastScenario, blast_node_loads, blast_preset
+from vfcc.hazards.blast import BlastScenario, blast_preset
+from vfcc.hazards.excitations import (
+    WIND_FIELD_DT,
+    blast_excitation,
+    seismic_excitation,
+    static_wind_state,
+    wind_excitation,
+)
 from vfcc.hazards.suite import MotionSuite, paper_suite
-from vfcc.hazards.wind import WindSite, wind_load_components
+from vfcc.hazards.wind import WindSite
 from vfcc.simulate import Excitation, simulate
 from vfcc.simulate._nonlinear import DEFAULT_TIME_STEPS
 from vfcc.structure import PRESET_NAMES, StructureModel, get_preset
@@ -97,7 +104,7 @@ class StudyConfig:
     synthetic_duration: float = 40.0
     wind_duration: float = 600.0
     wind_seed: int = 1
-    wind_field_dt: float = 0.05
+    wind_field_dt: float = WIND_FIELD_DT
     synthetic_seed: int = 2020
     wind_site: WindSite = field(default_factory=WindSite)
     blast: str | BlastScenario = "paper"
@@ -203,33 +210,16 @@ def _decimate(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
     return small
 
 
-def _seismic_excitation(motion_acc: np.ndarray, motion_dt: float, dt: float, duration: float | None,
-                        name: str, source: str) -> Excitation:  # fmt: skip
-    t_rec = np.arange(motion_acc.size) * motion_dt
-    end = t_rec[-1] if duration is None else min(t_rec[-1], duration)
-    t = np.arange(0.0, end + 1e-12, dt)
-    return Excitation(dt=dt, ground_acceleration=np.interp(t, t_rec, motion_acc), name=name, source=source)
-
-
 def _wind_excitation(model: StructureModel, cfg: StudyConfig, drag: float) -> tuple[Excitation, np.ndarray]:
-    loads = wind_load_components(
+    return wind_excitation(
         cfg.wind_site,
-        model.building.floor_elevations,
-        model.cladding.panel_areas,
+        model,
         drag,
         duration=cfg.wind_duration,
-        dt=max(cfg.wind_field_dt, cfg.wind_dt),
+        dt=cfg.wind_dt,
         seed=cfg.wind_seed,
+        field_dt=cfg.wind_field_dt,
     )
-    field_dt = max(cfg.wind_field_dt, cfg.wind_dt)
-    exc = Excitation(dt=field_dt, floor_loads=loads.total, name=f"wind seed={cfg.wind_seed}", source="wind")
-    return exc.resampled(cfg.wind_dt), loads.mean
-
-
-def _static_state(model: StructureModel, mean_loads: np.ndarray) -> np.ndarray:
-    """Static equilibrium under the mean wind (avoids a spurious step response at t = 0)."""
-    x = np.linalg.solve(model.K, model.E_w @ mean_loads)
-    return np.concatenate([x, np.zeros_like(x)])
 
 
 def _connection_parameters(
@@ -285,31 +275,22 @@ def _run_building(building: str, cfg: StudyConfig, tick: ProgressCallback) -> _B
         if hazard == "Wind":
             exc, mean = _wind_excitation(builder.vfcc_model, cfg, preset.paper.drag_coefficient)
             for c in cases:
-                initial[c] = _static_state(builder.setup(c).model, mean)
+                initial[c] = static_wind_state(builder.setup(c).model, mean)
             source, note = "wind", (
                 f"Deodatis simulation, {cfg.wind_duration:g} s, seed {cfg.wind_seed}; starts from the "
                 "static equilibrium under the mean wind"
             )
         elif hazard == "Blast":
             scenario = cfg.blast_scenario()
-            loads = blast_node_loads(
-                scenario,
-                builder.vfcc_model.node_elevations,
-                builder.vfcc_model.node_areas,
-                dt=cfg.blast_dt,
-                duration=cfg.blast_duration,
-            )
-            exc = Excitation(dt=cfg.blast_dt, node_loads=loads, name=f"blast {scenario.name}", source="blast")
+            exc = blast_excitation(scenario, builder.vfcc_model, dt=cfg.blast_dt, duration=cfg.blast_duration)
             source = "blast"
+            assert exc.node_loads is not None
             note = (f"{scenario.charge_mass:g} kg TNT at {scenario.standoff:g} m, preset '{scenario.name}', "
-                    f"peak node load {loads[0].max() / 1e3:.1f} kN")  # fmt: skip
+                    f"peak node load {exc.node_loads[0].max() / 1e3:.1f} kN")  # fmt: skip
         else:
             assert suite is not None
             entry = suite[hazard]
-            exc = _seismic_excitation(
-                entry.motion.acceleration, entry.motion.dt, cfg.seismic_dt, cfg.record_duration,
-                entry.motion.name, entry.source,
-            )  # fmt: skip
+            exc = seismic_excitation(entry.motion, dt=cfg.seismic_dt, duration=cfg.record_duration)
             source, note, scale = entry.source, entry.note, entry.scale_factor
         responses: dict[str, xr.Dataset] = {}
         peaks: dict[str, dict[str, float]] = {}
@@ -465,14 +446,14 @@ def _wind_sensitivity(
             for k in range(int(value)):
                 seg_cfg = replace(cfg, wind_seed=cfg.wind_seed + k)
                 exc, mean = _wind_excitation(model, seg_cfg, drag)
-                seg = _peaks(simulate(model, exc, initial_state=_static_state(model, mean)))
+                seg = _peaks(simulate(model, exc, initial_state=static_wind_state(model, mean)))
                 p = {q: max(p[q], seg[q]) for q in p}
             default: object = f"{cfg.wind_duration:g} s, seed {cfg.wind_seed}"
             shown: object = f"6 × {cfg.wind_duration:g} s"
         else:
             alt_cfg = replace(cfg, wind_site=replace(cfg.wind_site, gust_to_mean=value))
             exc, mean = _wind_excitation(model, alt_cfg, drag)
-            p = _peaks(simulate(model, exc, initial_state=_static_state(model, mean)))
+            p = _peaks(simulate(model, exc, initial_state=static_wind_state(model, mean)))
             default, shown = getattr(cfg.wind_site, key), value
         rows.append(
             {
