@@ -37,6 +37,17 @@ from .plan import CaseSpec, DesignPoint, HazardSpec, SweepPlan
 #: Metric columns of a shard (per case).
 METRIC_COLUMNS: tuple[str, ...] = ("drift_max", "accel_max", "cladding_max", "indentation_max", "force_max")
 
+#: Metric column → Dataset variable whose peak |value| it is (drift [-], acceleration [m/s2],
+#: cladding displacement [m], bumper indentation [m], device force [N]); the first three are the
+#: quantities of :func:`vfcc.metrics.peak_responses`.
+_METRIC_VARIABLES = {
+    "drift_max": "drift_ratio",
+    "accel_max": "floor_acceleration",
+    "cladding_max": "cladding_displacement",
+    "indentation_max": "bumper_indentation",
+    "force_max": "device_force",
+}
+
 #: Variables kept in the optional netCDF histories.
 HISTORY_VARIABLES: tuple[str, ...] = (
     "floor_displacement",
@@ -361,10 +372,17 @@ def _calls(config: SweepConfig, cases: Sequence[CaseSpec]) -> list[list[CaseSpec
     return out
 
 
-def _peak(ds: xr.Dataset, name: str, dims: tuple[str, ...]) -> np.ndarray:
+def _peak(ds: xr.Dataset, name: str) -> np.ndarray:
+    """max over every dimension but ``record`` of |ds[name]| (NaN when absent), one per record.
+
+    Same values as :mod:`vfcc.metrics` (max |x| = max(max x, −min x) exactly) without the
+    temporary |x| array of a whole batch of histories.
+    """
     if name not in ds:
         return np.full(ds.sizes["record"], np.nan)
-    return np.asarray(abs(ds[name]).max(dim=dims).values, dtype=float)
+    da = ds[name].transpose("record", ...)
+    x = da.values.reshape(da.shape[0], -1)
+    return np.asarray(np.maximum(x.max(axis=1), -x.min(axis=1)), dtype=float)
 
 
 def _simulate_group(config: SweepConfig, group: Sequence[CaseSpec]) -> tuple[xr.Dataset, float]:
@@ -430,7 +448,6 @@ def run_cases(
     and the message in the ``error`` column; the other cases of its batch are kept.
     """
     from vfcc.errors import SimulationError
-    from vfcc.metrics import peak_responses
 
     rows: dict[int, dict[str, Any]] = {c.index: _row(config, c) for c in cases}
     hist: dict[int, xr.Dataset] = {}
@@ -445,16 +462,10 @@ def run_cases(
                 except SimulationError as exc:
                     rows[c.index]["error"] = str(exc)
     for group, ds, seconds in runs:
-        peaks = peak_responses(ds)
-        indentation = _peak(ds, "bumper_indentation", ("time", "node"))
-        force = _peak(ds, "device_force", ("time", "node"))
+        peaks = {name: _peak(ds, var) for name, var in _METRIC_VARIABLES.items()}
         for b, c in enumerate(group):
             rows[c.index].update(
-                drift_max=float(peaks["drift_max"].values[b]),
-                accel_max=float(peaks["accel_max"].values[b]),
-                cladding_max=float(peaks["cladding_max"].values[b]),
-                indentation_max=float(indentation[b]),
-                force_max=float(force[b]),
+                **{name: float(values[b]) for name, values in peaks.items()},
                 sim_seconds=seconds,
             )
             if histories:
