@@ -126,7 +126,10 @@ def response_dataset(
     v_c = states[:, :, n3 + n :]
     rows = slice(n3, n3 + n)
     b_exo = np.hstack([state_space.B_g, state_space.B_w, state_space.B_b])
-    rel_acc = states @ state_space.A[rows].T + inputs @ b_exo[rows].T
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
+    rel_acc = states @ state_space.A[rows].T
+    if active.size:
+        rel_acc += inputs[:, :, active] @ b_exo[rows][:, active].T
     if device_forces is not None:
         rel_acc += device_forces @ state_space.B_f[rows].T
     a_g = inputs[:, :, 0]
