@@ -87,7 +87,7 @@ def discretize(
     """
     dt = positive_float("dt", dt, unit="s")
     b_exo = np.hstack([state_space.B_g, state_space.B_w, state_space.B_b])
-    n_states, m = b_exo.shape
+    m = b_exo.shape[1]
     mask = np.ones(m, dtype=bool) if active_inputs is None else np.asarray(active_inputs, dtype=bool)
     key = ("discrete", dt, mask.tobytes(), bool(include_devices))
     cached = state_space._cache.get(key)
