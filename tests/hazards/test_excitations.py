@@ -47,3 +47,46 @@ def test_wind_excitation_mean_and_static_start_has_no_transient() -> None:
     ds = simulate(model, steady, initial_state=static_wind_state(model, mean))
     x = ds.floor_displacement.values[0]
     assert np.abs(x - x[0]).max() < 1e-9 * np.abs(x[0]).max()
+
+
+# ---------------------------------------------------------------- record manifests
+def _write_at2(path, n: int = 400, dt: float = 0.01) -> None:  # type: ignore[no-untyped-def]
+    t = np.arange(n) * dt
+    values = 0.1 * np.sin(2 * np.pi * 1.5 * t) * np.exp(-t)
+    lines = ["PEER TEST", "test record", "ACCELERATION TIME SERIES IN UNITS OF G", f"NPTS= {n}, DT= {dt:.4f} SEC"]
+    lines += ["  ".join(f"{v: .6E}" for v in values[i : i + 5]) for i in range(0, n, 5)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_manifest_maps_earthquakes_to_files_and_scale_factors(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from vfcc.hazards.suite import MANIFEST_NAME, paper_suite
+
+    _write_at2(tmp_path / "mine.AT2")
+    (tmp_path / MANIFEST_NAME).write_text('[EQ2]\nfile = "mine.AT2"\nscale_factor = 2.5\n')
+    suite = paper_suite("sac9", record_dir=tmp_path)
+    e = suite["EQ2"]
+    assert e.source == "record" and e.scale_factor == 2.5 and "manifest" in e.note
+    t = np.arange(400) * 0.01
+    expected_pga = 2.5 * 0.1 * np.abs(np.sin(2 * np.pi * 1.5 * t) * np.exp(-t)).max()
+    np.testing.assert_allclose(e.motion.pga_g, expected_pga, rtol=1e-5)
+    assert suite["EQ1"].source == "synthetic"  # not listed, not found by name
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('[EQ9]\nfile = "mine.AT2"\n', "unknown earthquake 'EQ9'"),
+        ('[EQ2]\nfile = "mine.AT2"\nfactor = 2\n', "unknown key 'EQ2.factor'"),
+        ('[EQ2]\nfile = "missing.AT2"\n', "no such file"),
+        ('[EQ2]\nfile = "mine.AT2"\nscale_factor = -1\n', "scale_factor"),
+        ('[EQ2]\nscale_factor = 1\n', "missing key 'EQ2.file'"),
+    ],
+)
+def test_bad_manifests_are_config_errors(tmp_path, text: str, message: str) -> None:  # type: ignore[no-untyped-def]
+    from vfcc.errors import ConfigError
+    from vfcc.hazards.suite import MANIFEST_NAME, load_record_manifest
+
+    _write_at2(tmp_path / "mine.AT2")
+    (tmp_path / MANIFEST_NAME).write_text(text)
+    with pytest.raises(ConfigError, match=message):
+        load_record_manifest(tmp_path / MANIFEST_NAME)

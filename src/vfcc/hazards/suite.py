@@ -32,11 +32,14 @@ from vfcc.hazards.seismic import (
 )
 
 __all__ = [
+    "MANIFEST_NAME",
     "PAPER_EARTHQUAKES",
     "PAPER_PERIODS",
+    "ManifestEntry",
     "MotionSuite",
     "PaperEarthquake",
     "SuiteEntry",
+    "load_record_manifest",
     "paper_suite",
     "resolve_record",
 ]
@@ -261,6 +264,70 @@ def resolve_record(eq: PaperEarthquake, record_dir: str | Path | None) -> tuple[
     return None, "synthetic"
 
 
+#: File name of an optional manifest in a record folder (read automatically by :func:`paper_suite`).
+MANIFEST_NAME = "vfcc-records.toml"
+
+
+@dataclass(frozen=True)
+class ManifestEntry:
+    """One earthquake of a record manifest: the file, what it is, and an optional scale factor."""
+
+    file: Path
+    source: MotionSource = "record"
+    scale_factor: float | None = None
+
+
+def load_record_manifest(path: str | Path) -> dict[str, ManifestEntry]:
+    """Read a record manifest (TOML) mapping EQ1–EQ6 to AT2 files.
+
+    Example (file names relative to the manifest's folder)::
+
+        [EQ5]
+        file = "CHY093-N.AT2"
+        scale_factor = 1.67          # optional; default per the suite's scaling rule
+
+        [EQ1]
+        file = "substitutes/RSN1059_NORTHR_PTH090.AT2"
+        source = "substitute"        # "record" (default) or "substitute"
+
+    Unknown earthquakes or keys, missing files and bad values are :class:`ConfigError`.
+    """
+    import tomllib
+
+    from vfcc.errors import ConfigError
+
+    p = Path(path)
+    try:
+        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(str(p), "manifest file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(str(p), f"not valid TOML: {exc}") from None
+    known = {eq.key for eq in PAPER_EARTHQUAKES}
+    out: dict[str, ManifestEntry] = {}
+    for key, table in raw.items():
+        if key not in known:
+            raise ConfigError(str(p), f"unknown earthquake '{key}'; known: {', '.join(sorted(known))}")
+        if not isinstance(table, dict):
+            raise ConfigError(str(p), f"'{key}' must be a table with at least 'file'")
+        extra = set(table) - {"file", "source", "scale_factor"}
+        if extra:
+            raise ConfigError(str(p), f"unknown key '{key}.{sorted(extra)[0]}'; valid: file, source, scale_factor")
+        if "file" not in table:
+            raise ConfigError(str(p), f"missing key '{key}.file'")
+        file = (p.parent / str(table["file"])).resolve()
+        if not file.is_file():
+            raise ConfigError(str(p), f"'{key}.file' = {table['file']!r}: no such file next to the manifest")
+        source = table.get("source", "record")
+        if source not in ("record", "substitute"):
+            raise ConfigError(str(p), f"'{key}.source' = {source!r}; valid: 'record' or 'substitute'")
+        factor = table.get("scale_factor")
+        if factor is not None and (not isinstance(factor, int | float) or not factor > 0):
+            raise ConfigError(str(p), f"'{key}.scale_factor' = {factor!r}; valid: a number > 0")
+        out[key] = ManifestEntry(file=file, source=source, scale_factor=None if factor is None else float(factor))
+    return out
+
+
 def _building(name: str) -> str:
     key = _ALIASES.get(str(name).lower())
     if key is None:
@@ -286,7 +353,9 @@ def paper_suite(
     building_name:
         ``"sac9"``/``"9-story"`` or ``"sac20"``/``"20-story"``.
     record_dir:
-        Directory with PEER .AT2 files (searched recursively), or None for all-synthetic.
+        Directory with PEER .AT2 files (searched recursively), or None for all-synthetic. If it holds a
+        ``vfcc-records.toml`` manifest (:func:`load_record_manifest`), the files (and scale factors) it
+        lists take precedence over the file-name patterns.
     scaling:
         ``"paper"``: Table 1's factor for the paper's own records; substitutes and synthetic motions
         (which Table 1 does not cover) are scaled to the design spectrum at T1 — the paper's rule
@@ -307,8 +376,16 @@ def paper_suite(
     children = np.random.SeedSequence(seed).spawn(len(PAPER_EARTHQUAKES))
     psd: tuple[np.ndarray, np.ndarray] | None = None
     entries: list[SuiteEntry] = []
+    manifest: dict[str, ManifestEntry] = {}
+    if record_dir is not None and (Path(record_dir) / MANIFEST_NAME).is_file():
+        manifest = load_record_manifest(Path(record_dir) / MANIFEST_NAME)
     for eq, child in zip(PAPER_EARTHQUAKES, children, strict=True):
-        path, source = resolve_record(eq, record_dir)
+        listed = manifest.get(eq.key)
+        path: Path | None
+        if listed is not None:
+            path, source = listed.file, listed.source
+        else:
+            path, source = resolve_record(eq, record_dir)
         label = f"{eq.key} {eq.earthquake} {eq.year}"
         if path is not None:
             motion = read_at2(path, name=f"{label} ({path.stem})", source=source)
@@ -317,7 +394,7 @@ def paper_suite(
                 if source == "record"
                 else f"substitute (same earthquake, other station) for {eq.station}"
             )
-            note = f"{path.name}: {what}"
+            note = f"{path.name}: {what}" + (f" (from {MANIFEST_NAME})" if listed is not None else "")
         else:
             if psd is None:
                 psd = spectrum_compatible_psd(spectrum)
@@ -333,6 +410,9 @@ def paper_suite(
         design_sf = float(scale_factor_to_spectrum(motion, spectrum, t1))
         if scaling == "none":
             factor = 1.0
+        elif listed is not None and listed.scale_factor is not None:
+            factor = listed.scale_factor
+            note += f"; manifest scale factor {factor:.3f}"
         elif scaling == "paper" and source == "record":
             factor = eq.scale_factors[building]
             note += f"; Table 1 scale factor {factor:.2f}"
