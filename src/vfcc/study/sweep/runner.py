@@ -380,9 +380,9 @@ def _peak(ds: xr.Dataset, name: str) -> np.ndarray:
     """
     if name not in ds:
         return np.full(ds.sizes["record"], np.nan)
-    da = ds[name].transpose("record", ...)
-    x = da.values.reshape(da.shape[0], -1)
-    return np.asarray(np.maximum(x.max(axis=1), -x.min(axis=1)), dtype=float)
+    x = ds[name].transpose("record", ...).values
+    axes = tuple(range(1, x.ndim))
+    return np.asarray(np.maximum(x.max(axis=axes), -x.min(axis=axes)), dtype=float)
 
 
 def _simulate_group(config: SweepConfig, group: Sequence[CaseSpec]) -> tuple[xr.Dataset, float]:
