@@ -180,6 +180,12 @@ def test_local_cluster_two_workers_equals_serial(small_config: Callable[..., dic
         d_un = un.loc[row["hazard_id"], "drift_max"]
         assert row["J1"] == pytest.approx((d_un - row["drift_max"]) / d_un, rel=1e-12), case_id
     assert {p.name for p in result.figures} == {"j1_vs_F_cp.png", "j2_vs_F_cp.png", "drift_by_case.png"}
+    per_design = pd.read_csv(tmp_path / "out" / "by_design.csv")
+    row = per_design[(per_design["case"] == "on") & (per_design["hazard_kind"] == "synthetic")].iloc[0]
+    part = summary[(summary["case"] == "on") & (summary["hazard_kind"] == "synthetic")]
+    part = part[part["F_cp"] == row["F_cp"]]
+    assert row["cases"] == len(part) == 2 and row["failed"] == 0
+    assert row["J1_mean"] == pytest.approx(part["J1"].mean(), rel=1e-12)
 
 
 def test_external_scheduler_through_the_cli(

@@ -2,7 +2,9 @@
 
 ``summary.csv`` has one row per case (the shard columns) plus the performance indices of eqs. 39–40
 against the UN case of the same hazard realisation: J1 = (Δ_un − Δ)/Δ_un, J2 = (a_un − a)/a_un
-(empty when the sweep has no UN case). Figures (matplotlib object API, PNG in ``figures/``):
+(empty when the sweep has no UN case). ``by_design.csv`` aggregates them per control case, hazard
+kind and design point: number of cases and of failed ones, mean and max of the peaks and mean, min of
+J1 and J2 over the hazard realisations. Figures (matplotlib object API, PNG in ``figures/``):
 
 - ``j1_vs_F_cp.png`` / ``j2_vs_F_cp.png``: J1 (J2) against the friction capacity F_cp, one panel per
   hazard kind, one colour per control case, the mean over realisations as a line;
@@ -34,6 +36,23 @@ def with_indices(table: pd.DataFrame) -> pd.DataFrame:
     out["J1"] = (out["drift_un"] - out["drift_max"]) / out["drift_un"]  # eq. 39
     out["J2"] = (out["accel_un"] - out["accel_max"]) / out["accel_un"]  # eq. 40
     return out
+
+
+def by_design(table: pd.DataFrame) -> pd.DataFrame:
+    """Per (case, hazard kind, design point): counts, mean/max peaks, mean/min J1 and J2."""
+    keys = ["case", "hazard_kind", "design_key"]
+    design_cols = [c for c in ("f", "xi_c", "F_cp", "l_cr", "rx_scale", "rf_scale") if c in table]
+    grouped = table.groupby(keys, sort=False, dropna=False)
+    out = grouped[design_cols].first()
+    out["cases"] = grouped.size()
+    out["failed"] = grouped["error"].apply(lambda e: int((e.fillna("") != "").sum())) if "error" in table else 0
+    for col in ("drift_max", "accel_max", "cladding_max"):
+        out[f"{col}_mean"] = grouped[col].mean()
+        out[f"{col}_max"] = grouped[col].max()
+    for col in ("J1", "J2"):
+        out[f"{col}_mean"] = grouped[col].mean()
+        out[f"{col}_min"] = grouped[col].min()
+    return out.reset_index()
 
 
 def _index_figure(table: pd.DataFrame, index: str, path: Path) -> Path | None:
@@ -83,7 +102,10 @@ def _drift_figure(table: pd.DataFrame, path: Path) -> Path | None:
 
 
 def build_summary(out_dir: str | Path) -> tuple[Path | None, list[Path]]:
-    """Write ``summary.csv`` and the figures from the shards in ``out_dir``; returns their paths."""
+    """Write ``summary.csv``, ``by_design.csv`` and the figures from the shards in ``out_dir``.
+
+    Returns the path of ``summary.csv`` and those of the figures.
+    """
     out = Path(out_dir)
     table = read_shards(out)
     if table.empty:
@@ -91,6 +113,8 @@ def build_summary(out_dir: str | Path) -> tuple[Path | None, list[Path]]:
     table = with_indices(table)
     csv = out / "summary.csv"
     atomic_write(csv, lambda p: table.to_csv(p, index=False))
+    per_design = by_design(table)
+    atomic_write(out / "by_design.csv", lambda p: per_design.to_csv(p, index=False))
     figures_dir = out / "figures"
     figures: list[Path] = []
     for index in ("J1", "J2"):
