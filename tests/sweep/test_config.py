@@ -183,3 +183,22 @@ def test_a_result_folder_belongs_to_one_sweep(small_config: Callable[..., dict[s
     other = plan_sweep(parse_sweep_config(small_config(seed=5)))
     with pytest.raises(ConfigError, match="holds the results of a different sweep"):
         prepare_out_dir(tmp_path / "out", other)
+
+
+def test_cli_dry_run_prints_the_plan_and_bad_configs_exit_cleanly(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from vfcc.cli import app
+
+    runner = CliRunner()
+    example = str(REPO / "examples" / "sweep_small.toml")
+    res = runner.invoke(app, ["sweep", example, "--out", str(tmp_path), "--dry-run"])
+    assert res.exit_code == 0, res.output
+    plan = plan_sweep(load_sweep_config(REPO / "examples" / "sweep_small.toml"))
+    assert f"{plan.n_cases} cases in {len(plan.batches)} batches (0 already in" in res.output
+    bad = tmp_path / "bad.toml"
+    text = 'building = "sac9"\ncases = ["un"]\nseed = 1\ndt = 0.01\n'
+    bad.write_text(text + "[hazards.wind]\ncount = 0\nduration = 5.0\n")
+    res = runner.invoke(app, ["sweep", str(bad), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2
+    assert "error:" in res.output and "'hazards.wind.count': Input should be greater than or equal to 1" in res.output

@@ -22,11 +22,18 @@ def sweep_command(
         typer.Option("--workers", min=1, help="Worker processes of the local cluster (default: CPU count)."),
     ] = None,
     progress: Annotated[bool, typer.Option("--progress/--no-progress", help="Show a progress bar.")] = True,
+    dry_run: Annotated[
+        bool, typer.Option("--dry-run", help="Check the config and print the plan (cases, batches); run nothing.")
+    ] = False,
 ) -> None:
     """Run (or resume) a parameter sweep; writes Parquet shards, summary.csv and figures to --out."""
     from vfcc.study.sweep import run_sweep
     from vfcc.study.sweep.progress import rich_progress
 
+    if dry_run:
+        with user_errors():
+            _print_plan(config, out)
+        return
     try:
         with user_errors():
             if progress:
@@ -45,6 +52,23 @@ def sweep_command(
         typer.echo(f"summary: {result.summary_csv}")
     for fig in result.figures:
         typer.echo(f"figure: {fig}")
+
+
+def _print_plan(config: Path, out: Path) -> None:
+    from collections import Counter
+
+    from vfcc.study.sweep import load_sweep_config, plan_sweep
+    from vfcc.study.sweep.shards import finished
+
+    plan = plan_sweep(load_sweep_config(config), source=str(config))
+    done = finished(out, plan.batches) if out.is_dir() else set()
+    counts = Counter((c.case, c.hazard.kind) for c in plan.cases)
+    typer.echo(
+        f"{plan.n_cases} cases in {len(plan.batches)} batches ({len(done)} already in {out}); "
+        f"{len(plan.hazards)} hazard realisations, {len(plan.designs)} design points"
+    )
+    for (case, kind), n in sorted(counts.items()):
+        typer.echo(f"  {case:>4} {kind:<10} {n:>7d}")
 
 
 def register(app: typer.Typer) -> None:
