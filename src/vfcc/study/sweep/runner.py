@@ -29,6 +29,7 @@ import pandas as pd
 import xarray as xr
 
 from vfcc.errors import ConfigError, VfccError
+from vfcc.hazards.excitations import blast_excitation, seismic_excitation, static_wind_state
 from vfcc.structure import PRESET_NAMES, Connection, StructureModel, get_preset
 
 from .config import DESIGN_VARIABLES, SweepConfig
@@ -272,12 +273,6 @@ def excitation_for(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndarra
     return _cached(("hazard", cfg.seed, cfg.building, hazard), lambda: _make_excitation(cfg, hazard))
 
 
-def static_state(model: StructureModel, mean_floor_loads: np.ndarray) -> np.ndarray:
-    """X(0) at static equilibrium under constant floor loads: x = K⁻¹ E_w P̄, velocities 0 (6n,)."""
-    x = np.linalg.solve(model.K, model.E_w @ mean_floor_loads)
-    return np.concatenate([x, np.zeros_like(x)])
-
-
 def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndarray | None]:
     from vfcc.simulate.loads import Excitation
 
@@ -287,11 +282,8 @@ def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndar
         from vfcc.hazards.records import read_at2
 
         assert hazard.path is not None
-        motion = read_at2(hazard.path).scaled(hazard.scale_factor)
-        exc = Excitation(
-            dt=motion.dt, ground_acceleration=motion.acceleration, name=hazard.hazard_id, source=motion.source
-        )
-        return (exc if math.isclose(motion.dt, dt, rel_tol=1e-12) else exc.resampled(dt)), None
+        motion = read_at2(hazard.path, name=hazard.hazard_id)
+        return seismic_excitation(motion, dt=dt, scale=hazard.scale_factor), None
     if hazard.kind == "synthetic":
         from vfcc.hazards.seismic import DesignSpectrum, spectrum_compatible_psd, synthetic_ground_motion
 
@@ -333,7 +325,7 @@ def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndar
         )
         exc = Excitation(dt=dt, floor_loads=loads.total, name=hazard.hazard_id, source="wind")
         return exc, (loads.mean if wind.start_at_mean else None)
-    from vfcc.hazards.blast import BlastScenario, blast_node_loads
+    from vfcc.hazards.blast import BlastScenario
 
     blast = cfg.hazards.blast
     assert blast is not None and hazard.charge_mass is not None and hazard.standoff is not None
@@ -344,8 +336,7 @@ def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndar
         duration_model=blast.duration_model,
         name=hazard.hazard_id,
     )
-    pulses = blast_node_loads(scenario, model.node_elevations, model.node_areas, dt=dt, duration=hazard.duration)
-    return Excitation(dt=dt, node_loads=pulses, name=hazard.hazard_id, source="blast"), None
+    return blast_excitation(scenario, model, dt=dt, duration=hazard.duration), None
 
 
 # ---------------------------------------------------------------------------------------------- runs
@@ -397,7 +388,7 @@ def _simulate_group(config: SweepConfig, group: Sequence[CaseSpec]) -> tuple[xr.
         initial = np.zeros((len(group), 6 * model.n))
         for b, (_, mean) in enumerate(loads):
             if mean is not None:
-                initial[b] = static_state(model, mean)
+                initial[b] = static_wind_state(model, mean)
     t0 = time.perf_counter()
     ds = simulate(
         model,
