@@ -204,8 +204,10 @@ def test_paper_table_lookup_against_printed_cells() -> None:
 def test_parallel_buildings_equal_serial_run() -> None:
     cfg = StudyConfig(
         buildings=("sac9", "sac20"),
-        hazards=("Blast",),
+        hazards=("Blast", "EQ5"),
         blast_duration=0.3,
+        record_duration=1.0,
+        synthetic_duration=2.0,
         save_histories=False,
         sensitivity=False,
         run_design=False,
@@ -213,7 +215,7 @@ def test_parallel_buildings_equal_serial_run() -> None:
     labels: list[str] = []
     parallel = run_study(cfg, workers=2, progress=labels.append)
     serial = run_study(cfg)
-    assert len(labels) == 2 * 2  # every simulation reported back from the worker processes
+    assert len(labels) == 2 * (2 + 3)  # every simulation reported back from the worker processes
     for a, b in zip(parallel.runs, serial.runs, strict=True):
         assert (a.building, a.hazard) == (b.building, b.hazard)
         for case in a.peaks:

@@ -37,7 +37,7 @@ def reproduce_command(
     ] = None,
     no_histories: Annotated[bool, typer.Option("--no-histories", help="Do not write netCDF histories.")] = False,
     workers: Annotated[
-        int | None, typer.Option("--workers", help="Processes (default: one per building, at most the CPUs).")
+        int | None, typer.Option("--workers", help="Processes (default: the number of CPUs).")
     ] = None,
 ) -> None:
     """Run the paper's study for the chosen buildings and write tables, figures and report.html."""
@@ -73,7 +73,7 @@ def reproduce_command(
             def tick(label: str) -> None:
                 bar.update(task, advance=1, description=label)
 
-            n_workers = workers if workers is not None else min(len(buildings), os.cpu_count() or 1)
+            n_workers = workers if workers is not None else (os.cpu_count() or 1)
             result = run_study(config, progress=tick, workers=n_workers)
             bar.update(task, completed=n_steps, description="writing report")
             report = write_report(result, out)

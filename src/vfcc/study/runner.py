@@ -27,7 +27,7 @@ from vfcc.hazards.excitations import (
     static_wind_state,
     wind_excitation,
 )
-from vfcc.hazards.suite import MotionSuite, paper_suite
+from vfcc.hazards.suite import MotionSuite, SuiteEntry, paper_suite
 from vfcc.hazards.wind import WindSite
 from vfcc.simulate import Excitation, simulate
 from vfcc.simulate._nonlinear import DEFAULT_TIME_STEPS
@@ -222,137 +222,139 @@ def _wind_excitation(model: StructureModel, cfg: StudyConfig, drag: float) -> tu
     )
 
 
-def _connection_parameters(
-    building: str, cfg: StudyConfig, designs: dict[str, object]
-) -> ConnectionParameters:
-    """Table 2's parameters or the design procedure's (the design also feeds Table 2 and Figs. 6–7)."""
+def _design(building: str) -> object:
     from vfcc.design.events import paper_design
 
-    preset = get_preset(building)
-    if cfg.parameters == "paper" and not cfg.run_design:
-        return ConnectionParameters.from_paper(preset)
-    d, _ = paper_design(building)
-    designs[building] = d
-    if cfg.parameters == "paper":
-        return ConnectionParameters.from_paper(preset)
-    return ConnectionParameters.from_design(d)
+    design, _ = paper_design(building)
+    return design
 
 
 ProgressCallback = Callable[[str], None]
 
 
 @dataclass(frozen=True, eq=False)
-class _BuildingResult:
-    runs: list[HazardRun]
-    suite: MotionSuite | None
+class _HazardTask:
+    """One hazard on one building, with everything a worker process needs."""
+
+    building: str
+    hazard: str
     connection: ConnectionParameters
-    design: object
-    sensitivity: list[dict[str, object]]
+    entry: SuiteEntry | None  # the ground motion of an earthquake hazard
 
 
-def _run_building(building: str, cfg: StudyConfig, tick: ProgressCallback) -> _BuildingResult:
-    """Every hazard and case of one building."""
+def _cost(task: _HazardTask, cfg: StudyConfig) -> float:
+    """Rough relative cost (steps × states) to schedule the longest tasks first."""
+    n = get_preset(task.building).building.n_stories
+    if task.hazard == "Wind":
+        steps = cfg.wind_duration / cfg.wind_dt * (3 + (2 if cfg.sensitivity else 0))
+    elif task.hazard == "Blast":
+        steps = cfg.blast_duration / cfg.blast_dt * (2 + (2 if cfg.sensitivity else 0))
+    else:
+        assert task.entry is not None
+        length = task.entry.motion.duration if cfg.record_duration is None else cfg.record_duration
+        steps = min(task.entry.motion.duration, length) / cfg.seismic_dt * 3
+    return steps * n
+
+
+def _run_hazard(
+    task: _HazardTask, cfg: StudyConfig, tick: ProgressCallback
+) -> tuple[HazardRun, list[dict[str, object]]]:
+    """Every case of one hazard on one building (and its sensitivity rows)."""
+    building, hazard = task.building, task.hazard
     preset = get_preset(building)
-    designs: dict[str, object] = {}
-    conn = _connection_parameters(building, cfg, designs)
-    builder = CaseBuilder(preset, conn, cfg.case_options)
-    suite = None
-    if any(h.startswith("EQ") for h in cfg.hazards):
-        suite = paper_suite(
-            building,
-            record_dir=cfg.record_dir,
-            scaling=cfg.scaling,
-            seed=cfg.synthetic_seed,
-            synthetic_duration=cfg.synthetic_duration,
-        )
-    runs: list[HazardRun] = []
-    sensitivity: list[dict[str, object]] = []
-    for hazard in cfg.hazards:
-        t0 = time.perf_counter()
-        cases: Sequence[str] = STUDY_CASES if hazard != "Blast" else ("UN", "ON")
-        initial: dict[str, np.ndarray | None] = {c: None for c in cases}
-        scale: float | None = None
-        if hazard == "Wind":
-            exc, mean = _wind_excitation(builder.vfcc_model, cfg, preset.paper.drag_coefficient)
-            for c in cases:
-                initial[c] = static_wind_state(builder.setup(c).model, mean)
-            source, note = "wind", (
-                f"Deodatis simulation, {cfg.wind_duration:g} s, seed {cfg.wind_seed}; starts from the "
-                "static equilibrium under the mean wind"
-            )
-        elif hazard == "Blast":
-            scenario = cfg.blast_scenario()
-            exc = blast_excitation(scenario, builder.vfcc_model, dt=cfg.blast_dt, duration=cfg.blast_duration)
-            source = "blast"
-            assert exc.node_loads is not None
-            note = (f"{scenario.charge_mass:g} kg TNT at {scenario.standoff:g} m, preset '{scenario.name}', "
-                    f"peak node load {exc.node_loads[0].max() / 1e3:.1f} kN")  # fmt: skip
-        else:
-            assert suite is not None
-            entry = suite[hazard]
-            exc = seismic_excitation(entry.motion, dt=cfg.seismic_dt, duration=cfg.record_duration)
-            source, note, scale = entry.source, entry.note, entry.scale_factor
-        responses: dict[str, xr.Dataset] = {}
-        peaks: dict[str, dict[str, float]] = {}
-        profiles: dict[str, dict[str, np.ndarray]] = {}
+    builder = CaseBuilder(preset, task.connection, cfg.case_options)
+    t0 = time.perf_counter()
+    cases: Sequence[str] = STUDY_CASES if hazard != "Blast" else ("UN", "ON")
+    initial: dict[str, np.ndarray | None] = {c: None for c in cases}
+    scale: float | None = None
+    if hazard == "Wind":
+        exc, mean = _wind_excitation(builder.vfcc_model, cfg, preset.paper.drag_coefficient)
         for c in cases:
-            setup = builder.setup(c)
-            ds = simulate(
-                setup.model,
-                exc,
-                initial_state=initial[c],
-                devices=None if setup.is_linear else setup.devices,
-                controller=None if setup.is_linear else setup.controller,
-            )
-            peaks[c] = _peaks(ds)
-            profiles[c] = _profiles(ds)
-            if cfg.save_histories:
-                responses[c] = _decimate(ds, cfg.history_dt)
-            tick(f"{building} {hazard} {c}")
-        if hazard == "Blast" and cfg.sensitivity:
-            sensitivity.extend(_blast_sensitivity(builder, exc, peaks, building))
-            tick(f"{building} Blast sensitivity")
-        if hazard == "Wind" and cfg.sensitivity:
-            sensitivity.extend(_wind_sensitivity(builder, cfg, peaks["UN"], building))
-        runs.append(
-            HazardRun(
-                building=building,
-                hazard=hazard,
-                excitation_name=exc.name,
-                source=source,
-                note=note,
-                scale_factor=scale,
-                responses=responses,
-                peaks=peaks,
-                profiles=profiles,
-                runtime=time.perf_counter() - t0,
-            )
+            initial[c] = static_wind_state(builder.setup(c).model, mean)
+        source, note = "wind", (
+            f"Deodatis simulation, {cfg.wind_duration:g} s, seed {cfg.wind_seed}; starts from the "
+            "static equilibrium under the mean wind"
         )
-    return _BuildingResult(runs, suite, conn, designs.get(building), sensitivity)
+    elif hazard == "Blast":
+        scenario = cfg.blast_scenario()
+        exc = blast_excitation(scenario, builder.vfcc_model, dt=cfg.blast_dt, duration=cfg.blast_duration)
+        source = "blast"
+        assert exc.node_loads is not None
+        note = (f"{scenario.charge_mass:g} kg TNT at {scenario.standoff:g} m, preset '{scenario.name}', "
+                f"peak node load {exc.node_loads[0].max() / 1e3:.1f} kN")  # fmt: skip
+    else:
+        entry = task.entry
+        assert entry is not None
+        exc = seismic_excitation(entry.motion, dt=cfg.seismic_dt, duration=cfg.record_duration)
+        source, note, scale = entry.source, entry.note, entry.scale_factor
+    responses: dict[str, xr.Dataset] = {}
+    peaks: dict[str, dict[str, float]] = {}
+    profiles: dict[str, dict[str, np.ndarray]] = {}
+    for c in cases:
+        setup = builder.setup(c)
+        ds = simulate(
+            setup.model,
+            exc,
+            initial_state=initial[c],
+            devices=None if setup.is_linear else setup.devices,
+            controller=None if setup.is_linear else setup.controller,
+        )
+        peaks[c] = _peaks(ds)
+        profiles[c] = _profiles(ds)
+        if cfg.save_histories:
+            responses[c] = _decimate(ds, cfg.history_dt)
+        tick(f"{building} {hazard} {c}")
+    sensitivity: list[dict[str, object]] = []
+    if hazard == "Blast" and cfg.sensitivity:
+        sensitivity = _blast_sensitivity(builder, exc, peaks, building)
+        tick(f"{building} Blast sensitivity")
+    if hazard == "Wind" and cfg.sensitivity:
+        sensitivity = _wind_sensitivity(builder, cfg, peaks["UN"], building)
+    run = HazardRun(
+        building=building,
+        hazard=hazard,
+        excitation_name=exc.name,
+        source=source,
+        note=note,
+        scale_factor=scale,
+        responses=responses,
+        peaks=peaks,
+        profiles=profiles,
+        runtime=time.perf_counter() - t0,
+    )
+    return run, sensitivity
 
 
-def _run_building_in_worker(building: str, cfg: StudyConfig, queue: Any) -> _BuildingResult:
-    return _run_building(building, cfg, queue.put)
+def _run_in_worker(kind: str, payload: Any, cfg: StudyConfig, queue: Any) -> Any:
+    if kind == "design":
+        return _design(payload)
+    return _run_hazard(payload, cfg, queue.put)
 
 
-def _run_parallel(cfg: StudyConfig, workers: int, tick: ProgressCallback) -> list[_BuildingResult]:
-    """One process per building (each simulation is single-threaded, numba kernels are cached)."""
+def _run_parallel(
+    cfg: StudyConfig, tasks: list[_HazardTask], design_for: list[str], workers: int, tick: ProgressCallback
+) -> tuple[list[tuple[HazardRun, list[dict[str, object]]]], dict[str, object]]:
+    """Hazard tasks (longest first) and design runs on a pool of single-threaded processes."""
     import multiprocessing as mp
     import queue as queue_module
     from concurrent.futures import ProcessPoolExecutor
 
     ctx = mp.get_context("spawn")  # no fork of a process that may hold BLAS/numba threads
+    order = sorted(range(len(tasks)), key=lambda i: -_cost(tasks[i], cfg))
     with ctx.Manager() as manager, ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         messages = manager.Queue()
-        futures = [pool.submit(_run_building_in_worker, b, cfg, messages) for b in cfg.buildings]
-        while not all(f.done() for f in futures):
+        hazard_futures = {i: pool.submit(_run_in_worker, "hazard", tasks[i], cfg, messages) for i in order}
+        design_futures = {b: pool.submit(_run_in_worker, "design", b, cfg, messages) for b in design_for}
+        pending = [*hazard_futures.values(), *design_futures.values()]
+        while not all(f.done() for f in pending):
             try:
                 tick(messages.get(timeout=0.2))
             except queue_module.Empty:
                 pass
         while not messages.empty():
             tick(messages.get())
-        return [f.result() for f in futures]
+        runs = [hazard_futures[i].result() for i in range(len(tasks))]
+        return runs, {b: f.result() for b, f in design_futures.items()}
 
 
 def run_study(
@@ -367,25 +369,50 @@ def run_study(
     progress:
         Called with a short label after each simulation.
     workers:
-        Processes; with more than one, the buildings run in parallel (results are identical).
+        Processes; with more than one, the (building, hazard) runs are spread over a process pool
+        (results are identical to a serial run).
     """
     cfg = config or StudyConfig()
     t_start = time.perf_counter()
     tick = progress or (lambda label: None)
     if int(workers) < 1:
         raise InvalidInputError("workers", workers, ">= 1")
-    n = min(int(workers), len(cfg.buildings))
-    if n > 1:
-        results = _run_parallel(cfg, n, tick)
+    designs: dict[str, object] = {}
+    connections: dict[str, ConnectionParameters] = {}
+    suites: dict[str, MotionSuite] = {}
+    for building in cfg.buildings:
+        if cfg.parameters == "design":  # the simulations need the design first
+            designs[building] = _design(building)
+            connections[building] = ConnectionParameters.from_design(designs[building])
+        else:
+            connections[building] = ConnectionParameters.from_paper(building)
+        if any(h.startswith("EQ") for h in cfg.hazards):
+            suites[building] = paper_suite(
+                building,
+                record_dir=cfg.record_dir,
+                scaling=cfg.scaling,
+                seed=cfg.synthetic_seed,
+                synthetic_duration=cfg.synthetic_duration,
+            )
+    tasks = [
+        _HazardTask(b, h, connections[b], suites[b][h] if h.startswith("EQ") else None)
+        for b in cfg.buildings
+        for h in cfg.hazards
+    ]
+    design_for = [b for b in cfg.buildings if cfg.run_design and b not in designs]
+    if int(workers) > 1 and len(tasks) > 1:
+        results, more = _run_parallel(cfg, tasks, design_for, int(workers), tick)
+        designs.update(more)
     else:
-        results = [_run_building(b, cfg, tick) for b in cfg.buildings]
+        results = [_run_hazard(t, cfg, tick) for t in tasks]
+        designs.update({b: _design(b) for b in design_for})
     return StudyResult(
         config=cfg,
-        runs=tuple(run for r in results for run in r.runs),
-        suites={b: r.suite for b, r in zip(cfg.buildings, results, strict=True) if r.suite is not None},
-        connections={b: r.connection for b, r in zip(cfg.buildings, results, strict=True)},
-        designs={b: r.design for b, r in zip(cfg.buildings, results, strict=True) if r.design is not None},
-        sensitivity=[row for r in results for row in r.sensitivity],
+        runs=tuple(run for run, _ in results),
+        suites=suites,
+        connections=connections,
+        designs={b: designs[b] for b in cfg.buildings if b in designs},
+        sensitivity=[row for _, rows in results for row in rows],
         runtime=time.perf_counter() - t_start,
     )
 
