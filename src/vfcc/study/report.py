@@ -153,6 +153,46 @@ def table5(result: StudyResult) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: Why cells of a hazard or source class can differ from the paper (shown beside each large deviation).
+_REASONS = {
+    "substitute": "different ground motion: a substitute record of the same earthquake (other station), "
+    "scaled to the design spectrum at T1; not comparable cell by cell",
+    "synthetic": "different ground motion: a seeded spectrum-compatible synthetic motion; not comparable "
+    "cell by cell",
+    "wind": "wind model stand-ins (Kaimal spectrum + Davenport coherence for the unavailable Li et al. 2011 "
+    "model), gust-to-mean conversion 1.52 and the simulated duration (ASSUMED); see the sensitivity rows",
+    "blast": "unstated bumper unloading damping, UN connector split and slant-distance scaling of the "
+    "paper-calibrated pulse (ASSUMED); see the sensitivity rows (REFERENCE §12: the 9-story passive-on "
+    "blast drift does not reproduce with these models)",
+    "record": "CHY093-N at the paper's Table 1 factor; for the 9-story building this component's "
+    "design-spectrum factor is 2.21, not 1.67, so the paper's record or scaling likely differs "
+    "(ground-motions/SOURCES.md)",
+}
+
+
+def deviations(result: StudyResult, *, threshold: float = 0.25) -> pd.DataFrame:
+    """Cells of Tables 3–4 more than ``threshold`` away from the paper, with the likely reason."""
+    rows = []
+    for building, df in tables34(result).items():
+        for _, row in df.iterrows():
+            for _, label, _ in QUANTITIES:
+                rel = row[f"{label} rel_diff"]
+                if isinstance(rel, float) and np.isfinite(rel) and abs(rel) > threshold:
+                    rows.append(
+                        {
+                            "building": building,
+                            "hazard": row["hazard"],
+                            "case": row["case"],
+                            "quantity": label,
+                            "vfcc": row[label],
+                            "paper": row[f"{label} paper"],
+                            "rel_diff": rel,
+                            "likely reason": _REASONS.get(str(row["source"]), ""),
+                        }
+                    )
+    return pd.DataFrame(rows)
+
+
 def _nan(value: float | None) -> float:
     return float("nan") if value is None else float(value)
 
@@ -284,6 +324,12 @@ def write_report(result: StudyResult, out_dir: Path) -> Path:
                                                                 title=f"Table {number}: {building}")]  # fmt: skip
         rep.heading(f"Table {number}: peak responses, {building}")
         rep.table(df, caption="vfcc | paper | relative difference (vfcc/paper − 1)")
+    dev = deviations(result)
+    if not dev.empty:
+        written += [("Deviations", p) for p in write_table(dev, tables_dir, "deviations",
+                                                           title="Cells more than 25 % from the paper")]  # fmt: skip
+        rep.heading("Where the numbers differ from the paper by more than 25 %, and why")
+        rep.table(dev)
     t5 = table5(result)
     written += [("Table 5", p) for p in write_table(t5, tables_dir, "table5_indices", percent_columns=(),
                                                     title="Table 5: J1, J2")]  # fmt: skip
