@@ -222,3 +222,42 @@ def test_parallel_buildings_equal_serial_run() -> None:
             assert a.peaks[case] == b.peaks[case]
     with pytest.raises(InvalidInputError, match="workers"):
         run_study(cfg, workers=0)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="9-story blast: ON acceleration 0.385 g vs Table 3's 0.26 g (+48 %) and J2 76 % (paper 85.6 %); the "
+    "bumper forces of the many panels that reach their bumpers load floors 1-6 (REFERENCE §12: the 9-story "
+    "passive-on blast response does not reproduce with these models); shown in the report's sensitivity rows",
+)
+def test_blast_9_story_acceleration_and_j2(eq5_and_blast: object) -> None:
+    run = eq5_and_blast.run("sac9", "Blast")  # type: ignore[attr-defined]
+    assert run.peaks["ON"]["accel"] / G == pytest.approx(0.26, rel=0.35)
+    assert 1 - run.peaks["ON"]["accel"] / run.peaks["UN"]["accel"] > 0.80
+
+
+@pytest.fixture(scope="module")
+def wind_runs() -> object:
+    return run_study(StudyConfig(hazards=("Wind",), save_histories=False, sensitivity=False, run_design=False))
+
+
+def test_wind_drift_of_the_9_story_building_within_25_percent(wind_runs: object) -> None:
+    run = wind_runs.run("sac9", "Wind")  # type: ignore[attr-defined]
+    for case in ("UN", "ON", "LQR"):
+        drift = 100 * run.peaks[case]["drift"]
+        assert drift == pytest.approx(paper_response("sac9", "Wind", case, "drift"), rel=0.25), case
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="wind accelerations are 15-63 % below Tables 3-4 and the 20-story drift 16-25 % below: the paper's "
+    "Li et al. (2011) wind spectrum is unavailable (Kaimal + Davenport stand-in, gust converted to the hourly "
+    "mean, 600 s simulated); the design route shows the same 25-28 % shortfall in fluctuating response",
+)
+def test_all_wind_rows_within_25_percent(wind_runs: object) -> None:
+    for building in ("sac9", "sac20"):
+        run = wind_runs.run(building, "Wind")  # type: ignore[attr-defined]
+        for case in ("UN", "ON", "LQR"):
+            for key, scale in (("drift", 100.0), ("accel", 1.0 / G)):
+                ref = paper_response(building, "Wind", case, key)
+                assert run.peaks[case][key] * scale == pytest.approx(ref, rel=0.25), (building, case, key)
