@@ -25,12 +25,12 @@ A misspelled key is an error, never silently ignored. Example (all SI units)::
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from vfcc._toml import format_validation_error, read_toml
 from vfcc.errors import ConfigError, InvalidInputError, UnknownPresetError, VfccError
 from vfcc.structure import (
     PAPER_AREAL_MASS,
@@ -99,32 +99,14 @@ class BuildingFile(_Strict):
     connection: ConnectionSection = ConnectionSection()
 
 
-def _format_validation_error(exc: ValidationError) -> str:
-    parts = []
-    for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"]) or "(file)"
-        if err["type"] == "extra_forbidden":
-            parts.append(f"unknown key '{loc}'")
-        elif err["type"] == "missing":
-            parts.append(f"missing key '{loc}'")
-        else:
-            parts.append(f"'{loc}': {err['msg']}")
-    return "; ".join(parts)
-
-
 def parse_building_file(path: str | Path) -> BuildingFile:
     """Read and validate a building TOML file (unknown keys are errors)."""
     p = Path(path)
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(str(p), "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(p), f"not valid TOML: {exc}") from None
+    raw = read_toml(p)
     try:
         return BuildingFile.model_validate(raw)
     except ValidationError as exc:
-        raise ConfigError(str(p), _format_validation_error(exc)) from None
+        raise ConfigError(str(p), format_validation_error(exc)) from None
 
 
 def model_from_config(cfg: BuildingFile, *, source: str = "config") -> StructureModel:

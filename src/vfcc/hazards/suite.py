@@ -292,17 +292,11 @@ def load_record_manifest(path: str | Path) -> dict[str, ManifestEntry]:
 
     Unknown earthquakes or keys, missing files and bad values are :class:`ConfigError`.
     """
-    import tomllib
-
+    from vfcc._toml import read_toml
     from vfcc.errors import ConfigError
 
     p = Path(path)
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(str(p), "manifest file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(p), f"not valid TOML: {exc}") from None
+    raw = read_toml(p)
     known = {eq.key for eq in PAPER_EARTHQUAKES}
     out: dict[str, ManifestEntry] = {}
     for key, table in raw.items():

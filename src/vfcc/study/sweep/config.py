@@ -46,7 +46,6 @@ factorial of the grid axes times the random samples.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -62,6 +61,7 @@ from pydantic import (
     model_validator,
 )
 
+from vfcc._toml import format_validation_error, read_toml
 from vfcc.errors import ConfigError
 
 #: Control cases a sweep can run (paper §5.1.3; "off" is the passive-off bound).
@@ -353,23 +353,6 @@ class SweepConfig(_Strict):
         return out
 
 
-def _format_validation_error(exc: ValidationError) -> str:
-    parts = []
-    for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"] if p not in ("values", "scalar", "grid", "random"))
-        loc = loc or "(file)"
-        msg = str(err["msg"])
-        if msg.startswith("Value error, "):
-            msg = msg[len("Value error, ") :]
-        if err["type"] == "extra_forbidden":
-            parts.append(f"unknown key '{loc}'")
-        elif err["type"] == "missing":
-            parts.append(f"missing key '{loc}'")
-        else:
-            parts.append(f"'{loc}': {msg}")
-    return "; ".join(dict.fromkeys(parts))
-
-
 def _resolve(path: str, base: Path) -> str:
     p = Path(path).expanduser()
     return str(p if p.is_absolute() else (base / p).resolve())
@@ -403,17 +386,12 @@ def parse_sweep_config(
     try:
         cfg = SweepConfig.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(source, _format_validation_error(exc)) from None
+        raise ConfigError(source, format_validation_error(exc)) from None
     return _absolute_paths(cfg, base_dir or Path.cwd(), source)
 
 
 def load_sweep_config(path: str | Path) -> SweepConfig:
     """Read and validate a sweep TOML file (unknown keys, empty grids, bad ranges are ConfigError)."""
     p = Path(path)
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(str(p), "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(p), f"not valid TOML: {exc}") from None
+    raw = read_toml(p)
     return parse_sweep_config(raw, source=str(p), base_dir=p.resolve().parent)

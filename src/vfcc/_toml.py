@@ -1,0 +1,40 @@
+"""Reading TOML files and reporting validation errors the same way everywhere (typed ConfigError)."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from vfcc.errors import ConfigError
+
+# pydantic's tags of union members, which mean nothing to a user reading a key path
+_UNION_TAGS = ("values", "scalar", "grid", "random")
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """The parsed content of a TOML file; a missing or malformed file is a :class:`ConfigError`."""
+    p = Path(path)
+    try:
+        return tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(str(p), "file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(str(p), f"not valid TOML: {exc}") from None
+
+
+def format_validation_error(exc: ValidationError) -> str:
+    """One line naming each bad key: ``unknown key 'a.b'``, ``missing key 'c'``, ``'d': <why>``."""
+    parts = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"] if p not in _UNION_TAGS) or "(file)"
+        msg = str(err["msg"]).removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            parts.append(f"unknown key '{loc}'")
+        elif err["type"] == "missing":
+            parts.append(f"missing key '{loc}'")
+        else:
+            parts.append(f"'{loc}': {msg}")
+    return "; ".join(dict.fromkeys(parts))
