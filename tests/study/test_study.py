@@ -261,3 +261,25 @@ def test_all_wind_rows_within_25_percent(wind_runs: object) -> None:
             for key, scale in (("drift", 100.0), ("accel", 1.0 / G)):
                 ref = paper_response(building, "Wind", case, key)
                 assert run.peaks[case][key] * scale == pytest.approx(ref, rel=0.25), (building, case, key)
+
+
+def test_failed_simulation_does_not_lose_the_study(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import vfcc.study.runner as runner
+    from vfcc.errors import SimulationError
+
+    real = runner.simulate
+
+    def flaky(model, exc, **kwargs):  # type: ignore[no-untyped-def]
+        if kwargs.get("controller") is not None and kwargs["controller"].kind == "clipped_lqr":
+            raise SimulationError("diverged (test)")
+        return real(model, exc, **kwargs)
+
+    monkeypatch.setattr(runner, "simulate", flaky)
+    cfg = StudyConfig(buildings=("sac9",), hazards=("EQ5",), record_duration=2.0, synthetic_duration=2.0,
+                      run_design=False, sensitivity=False)  # fmt: skip
+    result = run_study(cfg)
+    run = result.run("sac9", "EQ5")
+    assert run.errors == {"LQR": "diverged (test)"}
+    assert np.isfinite(run.peaks["ON"]["drift"]) and np.isnan(run.peaks["LQR"]["drift"])
+    html = write_report(result, tmp_path).read_text()
+    assert "1 simulation(s) failed" in html and "diverged (test)" in html

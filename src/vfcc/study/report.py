@@ -201,8 +201,8 @@ def findings(result: StudyResult) -> pd.DataFrame:
     """The paper's qualitative findings, checked on the computed results."""
     rows = []
     for run in result.runs:
-        if run.hazard == "Blast":
-            continue
+        if run.hazard == "Blast" or run.errors:
+            continue  # (failed simulations are listed in the summary instead)
         un, on, lqr = run.peaks["UN"], run.peaks["ON"], run.peaks["LQR"]
         l_c = result.connections[run.building].spacing
         checks = [
@@ -284,6 +284,11 @@ def write_report(result: StudyResult, out_dir: Path) -> Path:
             note=True,
         )
     rep.bullets(sources)
+
+    failures = [(r.building, r.hazard, c, why) for r in result.runs for c, why in r.errors.items()]
+    if failures:
+        rep.paragraph(f"{len(failures)} simulation(s) failed; their cells are empty (NaN):", note=True)
+        rep.bullets([f"{b} {h} {c}: {why}" for b, h, c, why in failures])
 
     # ---------------- assumptions
     rep.heading("Assumptions used (parameters the paper does not give)")

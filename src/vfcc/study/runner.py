@@ -18,7 +18,7 @@ import xarray as xr
 
 from vfcc._validation import positive_float
 from vfcc.control.cases import CaseBuilder, CaseOptions, ConnectionParameters
-from vfcc.errors import InvalidInputError, UnknownPresetError
+from vfcc.errors import InvalidInputError, SimulationError, UnknownPresetError
 from vfcc.hazards.blast import BlastScenario, blast_preset
 from vfcc.hazards.excitations import (
     WIND_FIELD_DT,
@@ -155,6 +155,7 @@ class HazardRun:
     peaks: dict[str, dict[str, float]]  # case -> {drift, accel, cladding, bumper}
     profiles: dict[str, dict[str, np.ndarray]]  # case -> {drift (story), accel (floor)}
     runtime: float  # [s]
+    errors: dict[str, str] = field(default_factory=dict)  # case -> why its simulation failed
 
 
 @dataclass(frozen=True, eq=False)
@@ -290,25 +291,33 @@ def _run_hazard(
     responses: dict[str, xr.Dataset] = {}
     peaks: dict[str, dict[str, float]] = {}
     profiles: dict[str, dict[str, np.ndarray]] = {}
+    errors: dict[str, str] = {}
     for c in cases:
         setup = builder.setup(c)
-        ds = simulate(
-            setup.model,
-            exc,
-            initial_state=initial[c],
-            devices=None if setup.is_linear else setup.devices,
-            controller=None if setup.is_linear else setup.controller,
-        )
-        peaks[c] = _peaks(ds)
-        profiles[c] = _profiles(ds)
-        if cfg.save_histories:
-            responses[c] = _decimate(ds, cfg.history_dt)
+        try:
+            ds = simulate(
+                setup.model,
+                exc,
+                initial_state=initial[c],
+                devices=None if setup.is_linear else setup.devices,
+                controller=None if setup.is_linear else setup.controller,
+            )
+        except SimulationError as exc_info:  # keep the rest of the study; the report shows the failure
+            errors[c] = str(exc_info)
+            peaks[c] = {"drift": np.nan, "accel": np.nan, "cladding": np.nan}
+            n = builder.preset.building.n_stories
+            profiles[c] = {"drift": np.full(n, np.nan), "accel": np.full(n, np.nan), "cladding": np.full(2 * n, np.nan)}
+        else:
+            peaks[c] = _peaks(ds)
+            profiles[c] = _profiles(ds)
+            if cfg.save_histories:
+                responses[c] = _decimate(ds, cfg.history_dt)
         tick(f"{building} {hazard} {c}")
     sensitivity: list[dict[str, object]] = []
-    if hazard == "Blast" and cfg.sensitivity:
+    if hazard == "Blast" and cfg.sensitivity and not errors:
         sensitivity = _blast_sensitivity(builder, exc, peaks, building)
         tick(f"{building} Blast sensitivity")
-    if hazard == "Wind" and cfg.sensitivity:
+    if hazard == "Wind" and cfg.sensitivity and "UN" not in errors:
         sensitivity = _wind_sensitivity(builder, cfg, peaks["UN"], building)
     run = HazardRun(
         building=building,
@@ -321,6 +330,7 @@ def _run_hazard(
         peaks=peaks,
         profiles=profiles,
         runtime=time.perf_counter() - t0,
+        errors=errors,
     )
     return run, sensitivity
 
