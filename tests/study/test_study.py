@@ -283,3 +283,11 @@ def test_failed_simulation_does_not_lose_the_study(tmp_path: Path, monkeypatch: 
     assert np.isfinite(run.peaks["ON"]["drift"]) and np.isnan(run.peaks["LQR"]["drift"])
     html = write_report(result, tmp_path).read_text()
     assert "1 simulation(s) failed" in html and "diverged (test)" in html
+
+
+def test_unwritable_output_folder_is_reported_before_running(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    result = CliRunner().invoke(app, ["reproduce", "--out", str(blocker / "out"), "--building", "sac9"])
+    assert result.exit_code == 2
+    assert "--out" in result.output and "can be created and written" in result.output

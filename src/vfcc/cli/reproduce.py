@@ -53,6 +53,7 @@ def reproduce_command(
 
             raise InvalidInputError("--building", building, "sac9, sac20 or both")
         buildings = ("sac9", "sac20") if building == "both" else (building,)
+        _check_writable(out)
         config = StudyConfig(
             buildings=buildings,
             record_dir=records,
@@ -85,6 +86,19 @@ def reproduce_command(
         )
     typer.echo(f"simulations: {result.runtime:.1f} s; total with report: {elapsed:.1f} s")
     typer.echo(f"report: {report}")
+
+
+def _check_writable(out: Path) -> None:
+    """Fail before a minute of simulations, not after, when the output folder cannot be written."""
+    from vfcc.errors import InvalidInputError
+
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".vfcc-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InvalidInputError("--out", str(out), "a folder that can be created and written", hint=str(exc)) from None
 
 
 def register(app: typer.Typer) -> None:
