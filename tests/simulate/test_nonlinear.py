@@ -312,3 +312,14 @@ def test_bumper_contact_against_continuous_ode_solver() -> None:
     assert abs(np.abs(xc).max() - np.abs(xc_ref).max()) / np.abs(xc_ref).max() < 0.01
     x_r_ref = np.abs(xc_ref).max() - bumper.gap  # peak indentation of the reference
     assert float(ds.bumper_indentation.max()) == pytest.approx(x_r_ref, rel=0.02)
+
+
+def test_energy_histories_are_optional_and_do_not_change_the_response() -> None:
+    setup = paper_case("sac9", "lqr")
+    t = np.arange(0, 3.0, 0.002)
+    exc = Excitation(dt=0.002, ground_acceleration=np.sin(2 * np.pi * 0.5 * t))
+    full = simulate(setup.model, exc, devices=setup.devices, controller=setup.controller)
+    lean = simulate(setup.model, exc, devices=setup.devices, controller=setup.controller, energy=False)
+    assert "input_energy" in full and "input_energy" not in lean and "dissipated_energy" not in lean
+    np.testing.assert_array_equal(full.drift_ratio.values, lean.drift_ratio.values)
+    np.testing.assert_array_equal(full.device_force.values, lean.device_force.values)

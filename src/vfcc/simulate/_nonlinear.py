@@ -309,12 +309,15 @@ def simulate_with_devices(
     duration: float | None = None,
     initial_state: FloatArray | None = None,
     method: str = "auto",
+    energy: bool = True,
 ) -> xr.Dataset:
     """The nonlinear counterpart of :func:`vfcc.simulate.run.simulate` (same Dataset plus device variables).
 
-    ``controller`` defaults to passive-on. ``method``: ``"auto"``/``"compiled"`` compiled loop in
-    physical coordinates (fastest when whole histories are returned), ``"modal"`` compiled loop in the
-    real modal coordinates (when well conditioned, else physical), ``"numpy"`` the plain-numpy twin.
+    ``controller`` defaults to passive-on; ``energy=False`` skips the energy histories (the device
+    variables ``device_force``, ``command`` and ``bumper_indentation`` are always there).
+    ``method``: ``"auto"``/``"compiled"`` compiled loop in physical coordinates (fastest when whole
+    histories are returned), ``"modal"`` compiled loop in the real modal coordinates (when well
+    conditioned, else physical), ``"numpy"`` the plain-numpy twin.
     """
     from .run import _batch_inputs, response_dataset  # run imports this module lazily
 
@@ -354,18 +357,21 @@ def simulate_with_devices(
         model, state_space, states, inputs, dt,
         names=names, sources=[exc.source for exc in batch], device_forces=forces,
     )  # fmt: skip
-    energies = (energy_histories_numpy if method == "numpy" else energy_histories)(model, states, inputs, forces, dt)
     node_dims = ("record", "time", "node")
     new_vars: dict[str, tuple[tuple[str, ...], FloatArray]] = {
         "device_force": (node_dims, forces),
         "command": (node_dims, commands),
         "bumper_indentation": (node_dims, indents),
-        "dissipated_energy": (node_dims, energies.pop("dissipated_energy")),
     }
-    new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
+    if energy:
+        histories = energy_histories_numpy if method == "numpy" else energy_histories
+        energies = histories(model, states, inputs, forces, dt)
+        new_vars["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
+        new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
     ds = ds.assign(new_vars)
     for name, (unit, text) in _DEVICE_UNITS.items():
-        ds[name].attrs.update(units=unit, long_name=text)
+        if name in ds:
+            ds[name].attrs.update(units=unit, long_name=text)
     ds.attrs.update(
         controller=ctrl.kind,
         friction_nodes=int(devices.has_friction.sum()),

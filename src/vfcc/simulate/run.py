@@ -228,6 +228,7 @@ def simulate(
     method: Method = "auto",
     devices: DeviceSet | None = None,
     controller: Controller | None = None,
+    energy: bool = True,
 ) -> xr.Dataset:
     """Time-history response of the structure–cladding model, linear or with devices.
 
@@ -254,6 +255,9 @@ def simulate(
     controller:
         How the friction devices are commanded (:class:`vfcc.control.semiactive.Controller`:
         passive-on, passive-off or the clipped LQR of eq. 36); default passive-on. Needs ``devices``.
+    energy:
+        With devices: also return the energy histories (``False`` saves their cost when only responses
+        are needed).
 
     Returns
     -------
@@ -274,6 +278,7 @@ def simulate(
             duration=duration,
             initial_state=initial_state,
             method=method,
+            energy=energy,
         )
     if controller is not None:
         raise InvalidInputError("controller", controller.kind, "None unless devices are given")

@@ -301,6 +301,7 @@ def _run_hazard(
                 initial_state=initial[c],
                 devices=None if setup.is_linear else setup.devices,
                 controller=None if setup.is_linear else setup.controller,
+                energy=False,
             )
         except SimulationError as exc_info:  # keep the rest of the study; the report shows the failure
             errors[c] = str(exc_info)
