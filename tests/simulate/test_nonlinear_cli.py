@@ -55,3 +55,9 @@ def test_unknown_case_and_hazard_are_clean_errors() -> None:
     result = runner.invoke(app, ["simulate", "sac9", "--hazard", "tornado:1"])
     assert result.exit_code == 2
     assert "record:FILE.AT2" in result.output
+    result = runner.invoke(app, ["simulate", "sac9", "--hazard", "wind:seed=x"])
+    assert result.exit_code == 2
+    assert "wind:seed=INT" in result.output
+    result = runner.invoke(app, ["simulate", "sac9", "--hazard", "record:missing.AT2"])
+    assert result.exit_code == 2
+    assert "missing.AT2" in result.output

@@ -78,8 +78,13 @@ def build_excitation(
         unknown = set(opts) - {"seed", "duration"}
         if unknown:
             raise InvalidInputError("--hazard", spec, "wind options seed=INT and duration=SECONDS only")
-        seed = int(opts.get("seed", "1"))
-        length = float(opts.get("duration", duration or DEFAULT_WIND_DURATION))
+        try:
+            seed = int(opts.get("seed", "1"))
+            length = float(opts.get("duration", duration or DEFAULT_WIND_DURATION))
+        except ValueError:
+            raise InvalidInputError(
+                "--hazard", spec, "wind:seed=INT[,duration=SECONDS], e.g. wind:seed=1,duration=600"
+            ) from None
         exc, mean = excitations.wind_excitation(
             WindSite(),
             model,
