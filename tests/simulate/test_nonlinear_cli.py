@@ -61,3 +61,6 @@ def test_unknown_case_and_hazard_are_clean_errors() -> None:
     result = runner.invoke(app, ["simulate", "sac9", "--hazard", "record:missing.AT2"])
     assert result.exit_code == 2
     assert "missing.AT2" in result.output
+    result = runner.invoke(app, ["simulate", "sac9", "--hazard", "blast:paper", "--scale", "nan"])
+    assert result.exit_code == 2
+    assert "--scale = nan" in result.output

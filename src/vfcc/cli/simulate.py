@@ -112,6 +112,9 @@ def run_simulation(
 ) -> tuple[Any, dict[str, Any]]:
     """Run one case; returns the Dataset and the JSON summary."""
     from vfcc import G
+    from vfcc._validation import finite_float
+
+    scale = finite_float("--scale", scale)
     from vfcc.control.cases import paper_case
     from vfcc.metrics import energy_balance, peak_responses
     from vfcc.simulate import simulate
