@@ -218,8 +218,8 @@ def test_parallel_buildings_equal_serial_run() -> None:
     assert len(labels) == 2 * (2 + 3)  # every simulation reported back from the worker processes
     for a, b in zip(parallel.runs, serial.runs, strict=True):
         assert (a.building, a.hazard) == (b.building, b.hazard)
-        for case in a.peaks:
-            assert a.peaks[case] == b.peaks[case]
+        for case in a.peaks:  # equal up to the summation order of multi-threaded BLAS in the parent
+            assert a.peaks[case] == pytest.approx(b.peaks[case], rel=1e-12, abs=0)
     with pytest.raises(InvalidInputError, match="workers"):
         run_study(cfg, workers=0)
 

@@ -53,23 +53,33 @@ class ConnectionParameters:
 
     k_ce: float
     capacity: float
-    spacing: float
-    gap: float
-    thickness: float
-    bumper_stiffness: float
+    spacing: float | None = None
+    gap: float | None = None
+    thickness: float | None = None
+    bumper_stiffness: float | None = None
     connection_damping: float = 0.0
     source: str = ""
 
     def __post_init__(self) -> None:
         positive_float("k_ce", self.k_ce, unit="N/m")
         positive_float("capacity", self.capacity, unit="N (friction capacity F_cp per connection)")
-        l_c = positive_float("spacing", self.spacing, unit="m (structure–cladding spacing l_c)")
-        l_cr = positive_float("gap", self.gap, unit="m (cladding–rubber distance l_cr)")
-        positive_float("thickness", self.thickness, unit="m (rubber thickness l_r)")
-        positive_float("bumper_stiffness", self.bumper_stiffness, unit="N/m^2.65")
+        checks = (
+            ("spacing", "m (structure–cladding spacing l_c)"),
+            ("gap", "m (cladding–rubber distance l_cr)"),
+            ("thickness", "m (rubber thickness l_r)"),
+            ("bumper_stiffness", "N/m^2.65"),
+        )
+        for name, unit in checks:
+            if getattr(self, name) is not None:
+                positive_float(name, getattr(self, name), unit=unit)
         positive_float("connection_damping", self.connection_damping, unit="N s/m", allow_zero=True)
-        if l_cr >= l_c:
-            raise InvalidInputError("gap", l_cr, f"< spacing l_c = {l_c} m (l_cr < l_c)")
+        if self.gap is not None and self.spacing is not None and self.gap >= self.spacing:
+            raise InvalidInputError("gap", self.gap, f"< spacing l_c = {self.spacing} m (l_cr < l_c)")
+
+    @property
+    def has_bumper_data(self) -> bool:
+        """True when l_cr, l_r and k_r are all given (a bumper can be built)."""
+        return None not in (self.gap, self.thickness, self.bumper_stiffness)
 
     @classmethod
     def from_paper(cls, preset: BuildingPreset | str, **overrides: Any) -> ConnectionParameters:
@@ -194,80 +204,111 @@ class CaseBuilder:
 
     Parameters
     ----------
-    preset:
-        Example building (``"sac9"``, ``"sac20"`` or a :class:`BuildingPreset`).
+    building:
+        An example building (``"sac9"``, ``"sac20"`` or a :class:`BuildingPreset`; its Table 2 values
+        are the defaults), or any :class:`StructureModel`, which is then used as the VFCC model as it is
+        (its own connection) and needs ``connection`` (capacity, bumper), ``connectors_per_floor`` for
+        the UN case and ``weights`` for LQR.
     connection:
-        The VFCC connection; default the paper's Table 2.
+        The VFCC connection; default the paper's Table 2 (presets only).
     options:
         Unstated modelling choices (:class:`CaseOptions`).
     weights:
-        LQR weights; default the paper's (§5.1.3).
+        LQR weights; default the paper's (§5.1.3, presets only).
+    connectors_per_floor:
+        Conventional connectors per floor of the UN case; default the paper's for presets.
     """
 
     def __init__(
         self,
-        preset: BuildingPreset | str,
+        building: BuildingPreset | str | StructureModel,
         connection: ConnectionParameters | None = None,
         options: CaseOptions | None = None,
         *,
         weights: LQRWeights | None = None,
+        connectors_per_floor: int | None = None,
     ) -> None:
-        self.preset = get_preset(preset) if isinstance(preset, str) else preset
-        self.connection = connection or ConnectionParameters.from_paper(self.preset)
         self.options = options or CaseOptions()
         self._weights = weights
         self._gain: FloatArray | None = None
-        o, c = self.options, self.connection
-        building = self.preset.building
-        n = building.n_stories
-        self.cladding = Cladding.from_facade(building, facade_length=self.preset.facade_length)
-        self.vfcc_model = StructureModel(
-            building=building,
-            cladding=self.cladding,
-            connection=Connection.from_modal(
-                2 * n,
-                k_ce=c.k_ce,
-                c_ce=2.0 * c.connection_damping,
-                label=f"VFCC k_c = {c.k_ce / 2e3:.1f} kN/m, c_c0 = {c.connection_damping:g} N s/m ({c.source})",
-            ),
-            panel_mass=o.panel_mass,
-        )
-        self.un_model = StructureModel(
-            building=building,
-            cladding=self.cladding,
-            connection=Connection.conventional(
-                n,
-                connectors_per_floor=self.preset.paper.conventional_connectors_per_floor,
-                bearing_stiffness=o.bearing_stiffness,
-                tieback_stiffness=o.tieback_stiffness,
-                split=o.conventional_split,
-            ),
-            panel_mass=o.panel_mass,
-        )
+        o = self.options
+        if isinstance(building, StructureModel):
+            if connection is None:
+                raise InvalidInputError(
+                    "connection", None, "ConnectionParameters (F_cp, bumper) for a building that is not a preset"
+                )
+            self.preset: BuildingPreset | None = None
+            self.connection = connection
+            self.vfcc_model = building
+            self.cladding = building.cladding
+            per_floor = connectors_per_floor
+        else:
+            self.preset = get_preset(building) if isinstance(building, str) else building
+            self.connection = c = connection or ConnectionParameters.from_paper(self.preset)
+            b = self.preset.building
+            self.cladding = Cladding.from_facade(b, facade_length=self.preset.facade_length)
+            self.vfcc_model = StructureModel(
+                building=b,
+                cladding=self.cladding,
+                connection=Connection.from_modal(
+                    2 * b.n_stories,
+                    k_ce=c.k_ce,
+                    c_ce=2.0 * c.connection_damping,
+                    label=f"VFCC k_c = {c.k_ce / 2e3:.1f} kN/m, c_c0 = {c.connection_damping:g} N s/m ({c.source})",
+                ),
+                panel_mass=o.panel_mass,
+            )
+            per_floor = connectors_per_floor or self.preset.paper.conventional_connectors_per_floor
+        self._connectors_per_floor = per_floor
+        self.un_model: StructureModel | None = None
+        if per_floor is not None:
+            model = self.vfcc_model
+            self.un_model = StructureModel(
+                building=model.building,
+                cladding=model.cladding,
+                connection=Connection.conventional(
+                    model.n,
+                    connectors_per_floor=per_floor,
+                    bearing_stiffness=o.bearing_stiffness,
+                    tieback_stiffness=o.tieback_stiffness,
+                    split=o.conventional_split,
+                ),
+                panel_mass=model.panel_mass,
+            )
 
     def devices(self) -> DeviceSet:
         """LuGre friction at F_cp (and rubber bumpers unless disabled) at every node."""
         c, o = self.connection, self.options
         friction = LuGreParameters.from_capacity(capacity=c.capacity, mass=self.cladding.m_b, **o.lugre_options)
-        bumper = (
-            BumperParameters(
-                gap=c.gap,
-                thickness=c.thickness,
-                stiffness=c.bumper_stiffness,
+        bumper = None
+        if o.bumper:
+            if not c.has_bumper_data:
+                raise InvalidInputError(
+                    "connection", c, "gap (l_cr), thickness (l_r) and bumper_stiffness (k_r) for the bumpers",
+                    hint="or set CaseOptions(bumper=False)",
+                )  # fmt: skip
+            bumper = BumperParameters(
+                gap=float(c.gap),  # type: ignore[arg-type]
+                thickness=float(c.thickness),  # type: ignore[arg-type]
+                stiffness=float(c.bumper_stiffness),  # type: ignore[arg-type]
                 restitution=o.bumper_restitution,
                 unloading=o.bumper_unloading,
                 sides=o.bumper_sides,
             )
-            if o.bumper
-            else None
-        )
         return DeviceSet.uniform(self.vfcc_model.n_nodes, friction=friction, bumper=bumper)
 
     def lqr_gain(self) -> FloatArray:
-        """G_f from the paper's weights (scaled by the options) on the VFCC model [N/m, N s/m]."""
+        """G_f from the weights (the paper's for presets), scaled by the options [N/m, N s/m]."""
         if self._gain is None:
-            n = self.preset.building.n_stories
-            w = self._weights or paper_weights(self.preset.name, n_stories=n)
+            n = self.vfcc_model.n
+            if self._weights is not None:
+                w = self._weights
+            elif self.preset is not None:
+                w = paper_weights(self.preset.name, n_stories=n)
+            else:
+                raise InvalidInputError(
+                    "weights", None, "LQRWeights for the LQR case of a building that is not a preset"
+                )
             w.check_sizes(n_states=6 * n, n_inputs=2 * n)
             ss = self.vfcc_model.state_space()
             self._gain = lqr_gain(
@@ -282,6 +323,10 @@ class CaseBuilder:
         """The model, devices and controller of ``case`` (``un``, ``on``, ``off``, ``lqr``; any case)."""
         name = resolve_case(case)
         if name == "un":
+            if self.un_model is None:
+                raise InvalidInputError(
+                    "connectors_per_floor", None, "the number of conventional connectors per floor for the UN case"
+                )
             return CaseSetup(
                 name=name,
                 model=self.un_model,
@@ -306,7 +351,14 @@ class CaseBuilder:
 
     def with_options(self, **changes: Any) -> CaseBuilder:
         """A builder with some :class:`CaseOptions` changed (for sensitivity studies)."""
-        return CaseBuilder(self.preset, self.connection, replace(self.options, **changes), weights=self._weights)
+        source: BuildingPreset | StructureModel = self.preset if self.preset is not None else self.vfcc_model
+        return CaseBuilder(
+            source,
+            self.connection,
+            replace(self.options, **changes),
+            weights=self._weights,
+            connectors_per_floor=self._connectors_per_floor,
+        )
 
 
 def paper_case(

@@ -84,7 +84,7 @@ def table2(result: StudyResult) -> pd.DataFrame:
             ("l_c [m]", conn.spacing, getattr(d, "l_c", None), paper.l_c),
             ("l_cr [m]", conn.gap, getattr(d, "l_cr", None), paper.l_cr),
             ("l_r [m]", conn.thickness, getattr(d, "l_r", None), paper.l_r),
-            ("k_r [1e6 N/m^2.65]", conn.bumper_stiffness / 1e6, _scaled(d, "k_r", 1e-6), paper.k_r / 1e6),
+            ("k_r [1e6 N/m^2.65]", _scaled(conn, "bumper_stiffness", 1e-6), _scaled(d, "k_r", 1e-6), paper.k_r / 1e6),
         ]
         for name, used, designed, ref in items:
             rows.append(
@@ -204,7 +204,7 @@ def findings(result: StudyResult) -> pd.DataFrame:
         if run.hazard == "Blast" or run.errors:
             continue  # (failed simulations are listed in the summary instead)
         un, on, lqr = run.peaks["UN"], run.peaks["ON"], run.peaks["LQR"]
-        l_c = result.connections[run.building].spacing
+        l_c = result.connections[run.building].spacing or float("inf")
         checks = [
             ("ON does not increase peak drift (J1 >= 0)", on["drift"] <= un["drift"] * (1 + 1e-9)),
             ("LQR does not increase peak drift (J1 >= 0)", lqr["drift"] <= un["drift"] * (1 + 1e-9)),

@@ -306,7 +306,7 @@ def _run_hazard(
         except SimulationError as exc_info:  # keep the rest of the study; the report shows the failure
             errors[c] = str(exc_info)
             peaks[c] = {"drift": np.nan, "accel": np.nan, "cladding": np.nan}
-            n = builder.preset.building.n_stories
+            n = builder.vfcc_model.n
             profiles[c] = {"drift": np.full(n, np.nan), "accel": np.full(n, np.nan), "cladding": np.full(2 * n, np.nan)}
         else:
             peaks[c] = _peaks(ds)
@@ -381,7 +381,7 @@ def run_study(
         Called with a short label after each simulation.
     workers:
         Processes; with more than one, the (building, hazard) runs are spread over a process pool
-        (results are identical to a serial run).
+        (results equal a serial run up to floating-point summation order).
     """
     cfg = config or StudyConfig()
     t_start = time.perf_counter()
@@ -473,7 +473,7 @@ def _wind_sensitivity(
     """UN wind peaks (linear, cheap) under the unstated wind choices: gust-to-mean conversion and duration."""
     rows: list[dict[str, object]] = []
     model = builder.setup("UN").model
-    drag = builder.preset.paper.drag_coefficient
+    drag = get_preset(building).paper.drag_coefficient
     alternatives: list[tuple[str, str, float]] = [
         ("gust-to-mean conversion V_3s/V", "gust_to_mean", g) for g in (1.43, 1.0)
     ]

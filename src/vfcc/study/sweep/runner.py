@@ -187,42 +187,60 @@ def resolve_design(cfg: SweepConfig, case: str, design: DesignPoint) -> Resolved
     )
 
 
-def case_inputs(cfg: SweepConfig, case: str, design: DesignPoint) -> tuple[StructureModel, Any, Any]:
-    """(model, devices, controller) of one case; devices and controller are None for UN."""
-    if case == "un":
-        return conventional_model(cfg), None, None
-    from vfcc.control.semiactive import Controller
-    from vfcc.devices.bumper import BumperParameters
-    from vfcc.devices.connectors import DeviceSet
-    from vfcc.devices.lugre import LuGreParameters
+def case_builder(cfg: SweepConfig, case: str, design: DesignPoint) -> Any:
+    """The :class:`vfcc.control.cases.CaseBuilder` of ``design`` (cached per process; the LQR gain with it)."""
+    from vfcc.control.cases import CaseBuilder, CaseOptions, ConnectionParameters
+    from vfcc.control.lqr import LQRWeights
 
     model = vfcc_model(cfg, design)
     r = resolve_design(cfg, case, design)
     assert r.F_cp is not None
+    f_cp: float = r.F_cp
     preset = _preset_name(cfg)
     paper = get_preset(preset).paper if preset else None
-    friction = LuGreParameters.from_capacity(
-        capacity=r.F_cp,
-        mass=model.modal_quantities().m_b,
-        presliding_displacement=cfg.devices.presliding_displacement,
-        bristle_damping_ratio=cfg.devices.bristle_damping_ratio,
-    )
-    bumper = None
-    if cfg.devices.bumpers:
-        assert r.l_cr is not None
-        thickness = cfg.devices.rubber_thickness or (paper.l_r if paper else _DEFAULT_RUBBER_THICKNESS)
-        k_c = float(np.mean(model.connection.stiffness))
-        stiffness = cfg.devices.rubber_stiffness or (paper.k_r if paper else 1e4 * k_c)
-        bumper = BumperParameters(gap=r.l_cr, thickness=thickness, stiffness=stiffness)
-    devices = DeviceSet.uniform(model.n_nodes, friction=friction, bumper=bumper)
-    if case == "on":
-        controller = Controller.passive_on()
-    elif case == "off":
-        controller = Controller.passive_off()
-    else:
-        assert r.rx_scale is not None and r.rf_scale is not None
-        controller = Controller.clipped_lqr(lqr_gain_for(cfg, design, r.rx_scale, r.rf_scale))
-    return model, devices, controller
+    k_c = float(np.mean(model.connection.stiffness))
+    bumper = cfg.devices.bumpers
+    thickness = cfg.devices.rubber_thickness or (paper.l_r if paper else _DEFAULT_RUBBER_THICKNESS)
+    stiffness = cfg.devices.rubber_stiffness or (paper.k_r if paper else 1e4 * k_c)
+    per_floor = cfg.devices.conventional_connectors_per_floor
+    if per_floor is None and paper is not None:
+        per_floor = paper.conventional_connectors_per_floor
+
+    def build() -> Any:
+        connection = ConnectionParameters(
+            k_ce=2.0 * k_c,
+            capacity=f_cp,
+            spacing=(r.l_cr + thickness) if (bumper and r.l_cr is not None) else None,
+            gap=r.l_cr if bumper else None,
+            thickness=thickness if bumper else None,
+            bumper_stiffness=stiffness if bumper else None,
+            source="sweep design point",
+        )
+        options = CaseOptions(
+            bumper=bumper,
+            lugre_options={
+                "presliding_displacement": cfg.devices.presliding_displacement,
+                "bristle_damping_ratio": cfg.devices.bristle_damping_ratio,
+            },
+            lqr_state_weight_scale=r.rx_scale if r.rx_scale is not None else 1.0,
+            lqr_input_weight_scale=r.rf_scale if r.rf_scale is not None else 1.0,
+        )
+        weights = None
+        if case == "lqr":
+            rx, rf = lqr_weights(cfg, model.n)
+            weights = LQRWeights(state=rx, input=rf)
+        return CaseBuilder(model, connection, options, weights=weights, connectors_per_floor=per_floor)
+
+    key = ("builder", cfg.building, design.f, r.F_cp, r.l_cr, r.rx_scale, r.rf_scale, cfg.devices, cfg.control)
+    return _cached(key, build)
+
+
+def case_inputs(cfg: SweepConfig, case: str, design: DesignPoint) -> tuple[StructureModel, Any, Any]:
+    """(model, devices, controller) of one case; devices and controller are None for UN."""
+    if case == "un":
+        return conventional_model(cfg), None, None
+    setup = case_builder(cfg, case, design).setup(case)
+    return setup.model, setup.devices, setup.controller
 
 
 def lqr_weights(cfg: SweepConfig, n_stories: int) -> tuple[np.ndarray, np.ndarray]:
@@ -241,20 +259,6 @@ def lqr_weights(cfg: SweepConfig, n_stories: int) -> tuple[np.ndarray, np.ndarra
         return w.state, w.input
     assert cfg.control.input_weight is not None
     return cfg.control.state_weight * np.eye(6 * n_stories), cfg.control.input_weight * np.eye(2 * n_stories)
-
-
-def lqr_gain_for(cfg: SweepConfig, design: DesignPoint, rx_scale: float, rf_scale: float) -> np.ndarray:
-    """G_f of eq. 34 for the VFCC model of ``design`` with scaled weights (cached per process)."""
-    from vfcc.control.lqr import lqr_gain
-
-    model = vfcc_model(cfg, design)
-
-    def build() -> np.ndarray:
-        rx, rf = lqr_weights(cfg, model.n)
-        ss = model.state_space()
-        return lqr_gain(A=ss.A, B=ss.B_f, state_weight=rx * rx_scale, input_weight=rf * rf_scale)
-
-    return _cached(("lqr", cfg.building, design.f, cfg.control, rx_scale, rf_scale), build)
 
 
 # ------------------------------------------------------------------------------------------- hazards
