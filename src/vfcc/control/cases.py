@@ -285,7 +285,7 @@ class CaseBuilder:
             if not c.has_bumper_data:
                 raise InvalidInputError(
                     "connection", c, "gap (l_cr), thickness (l_r) and bumper_stiffness (k_r) for the bumpers",
-                    hint="or set CaseOptions(bumper=False)",
+                    hint="Or set CaseOptions(bumper=False)",
                 )  # fmt: skip
             bumper = BumperParameters(
                 gap=float(c.gap),  # type: ignore[arg-type]
