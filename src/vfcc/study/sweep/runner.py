@@ -307,7 +307,8 @@ def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndar
         exc = Excitation(dt=dt, ground_acceleration=motion.acceleration, name=hazard.hazard_id, source="synthetic")
         return exc, None
     if hazard.kind == "wind":
-        from vfcc.hazards.wind import WindSite, wind_load_components
+        from vfcc.hazards.excitations import wind_excitation
+        from vfcc.hazards.wind import WindSite
 
         wind = cfg.hazards.wind
         assert wind is not None
@@ -318,17 +319,11 @@ def _make_excitation(cfg: SweepConfig, hazard: HazardSpec) -> tuple[Any, np.ndar
         if drag is None:
             raise ConfigError("sweep config", "wind on a building file needs 'hazards.wind.drag_coefficient'")
         site = WindSite(gust_speed=wind.gust_speed, roughness_length=wind.roughness_length)
-        loads = wind_load_components(
-            site,
-            model.building.floor_elevations,
-            model.cladding.panel_areas,
-            drag,
-            duration=hazard.duration,
-            dt=dt,
-            seed=_seed(cfg, hazard),
+        # the field is simulated at the integration step itself (field_dt = dt: no interpolation)
+        exc, mean = wind_excitation(
+            site, model, drag, duration=hazard.duration, dt=dt, seed=_seed(cfg, hazard), field_dt=dt
         )
-        exc = Excitation(dt=dt, floor_loads=loads.total, name=hazard.hazard_id, source="wind")
-        return exc, (loads.mean if wind.start_at_mean else None)
+        return exc, (mean if wind.start_at_mean else None)
     from vfcc.hazards.blast import BlastScenario
 
     blast = cfg.hazards.blast
