@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import json
-import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
@@ -43,9 +42,3 @@ def user_errors() -> Iterator[None]:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2) from exc
 
-
-def run_cli(func: Callable[[], None]) -> None:
-    """Run ``func`` converting vfcc errors to a clean exit (for commands without a context manager)."""
-    with user_errors():
-        func()
-    sys.stdout.flush()

@@ -510,7 +510,3 @@ def _wind_sensitivity(
         )
     return rows
 
-
-def with_config(config: StudyConfig, **changes: object) -> StudyConfig:
-    """A copy of ``config`` with some fields changed (validated)."""
-    return replace(config, **changes)  # type: ignore[arg-type]
