@@ -380,8 +380,16 @@ class ControlSection(_Strict):
     """Actuator time from zero to full capacity [s] (0 = ideal; ASSUMED)."""
 
 
+#: Sampling of the saved histories per hazard kind [s] (ASSUMED). Earthquakes and blasts: 20 ms (≥ 10
+#: samples per period of every mode below 5 Hz). Wind: 0.1 s — its loads have no content above the
+#: field's 5 Hz cut-off and the responses that matter (T1 = 2.3–3.8 s of the paper's buildings) get
+#: ≥ 20 samples per period, while the six 600-s wind runs at 20 ms made 70 of the 124 MB ``vfcc reproduce``
+#: wrote. Peaks are always taken over every integration step before the history is sampled.
+DEFAULT_HISTORY_DTS: dict[str, float] = {"seismic": 0.02, "wind": 0.1, "blast": 0.02}
+
+
 class NumericsSection(_Strict):
-    """``[numerics]``: integration steps [s], history sampling [s], saved histories."""
+    """``[numerics]``: integration steps [s], history sampling per hazard [s], saved histories."""
 
     seismic_dt: float = Field(default=DEFAULT_TIME_STEPS["seismic"], gt=0)
     """Integration step under earthquakes [s]."""
@@ -389,10 +397,26 @@ class NumericsSection(_Strict):
     """Integration step under wind [s]."""
     blast_dt: float = Field(default=DEFAULT_TIME_STEPS["blast"], gt=0)
     """Integration step under blast [s]."""
-    history_dt: float = Field(default=0.02, gt=0)
-    """Sampling interval of the saved histories [s]."""
+    seismic_history_dt: float = Field(default=DEFAULT_HISTORY_DTS["seismic"], gt=0)
+    """Sampling interval of the saved histories under earthquakes [s] (peaks use every step)."""
+    wind_history_dt: float = Field(default=DEFAULT_HISTORY_DTS["wind"], gt=0)
+    """Sampling interval of the saved histories under wind [s] (peaks use every step)."""
+    blast_history_dt: float = Field(default=DEFAULT_HISTORY_DTS["blast"], gt=0)
+    """Sampling interval of the saved histories under blast [s] (peaks use every step)."""
+    history_dt: float | None = Field(default=None, gt=0)
+    """One sampling interval for the histories of every hazard whose own ``*_history_dt`` is not set [s]."""
     save_histories: bool = True
     """Write the netCDF histories (histories/*.nc)."""
+
+    def history_dts(self) -> dict[str, float]:
+        """Sampling of the saved histories per hazard kind [s]: the kind's key if set in the file, else
+        ``history_dt`` if set, else :data:`DEFAULT_HISTORY_DTS`."""
+        given = self.model_fields_set
+        out = {}
+        for kind in DEFAULT_HISTORY_DTS:
+            key = f"{kind}_history_dt"
+            out[kind] = getattr(self, key) if key in given or self.history_dt is None else self.history_dt
+        return out
 
 
 _SPACE, _SEARCH = DesignSpace(), SearchOptions()
@@ -502,11 +526,15 @@ class ProjectFile(_Strict):
 # ------------------------------------------------------------------------------------------- resolved
 @dataclass(frozen=True, eq=False)
 class Numerics:
-    """Integration steps per hazard kind [s], history sampling [s] and whether histories are kept."""
+    """Integration steps and history sampling per hazard kind [s] and whether histories are kept."""
 
     time_steps: Mapping[str, float]
-    history_dt: float = 0.02
+    history_dts: Mapping[str, float] = field(default_factory=lambda: dict(DEFAULT_HISTORY_DTS))
     save_histories: bool = True
+
+    def history_dt(self, kind: str) -> float:
+        """Sampling of the saved histories of a hazard of ``kind`` (``seismic``, ``wind``, ``blast``) [s]."""
+        return float(self.history_dts.get(kind, DEFAULT_HISTORY_DTS[kind]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -848,7 +876,7 @@ def build_project(cfg: ProjectFile, *, base: Path = Path("."), source: str = "pr
             connectors_per_floor=per_floor,
             numerics=Numerics(
                 time_steps={"seismic": n.seismic_dt, "wind": n.wind_dt, "blast": n.blast_dt},
-                history_dt=n.history_dt, save_histories=n.save_histories,
+                history_dts=n.history_dts(), save_histories=n.save_histories,
             ),
             assumed=_assumed(cfg, preset),
             preset_exact=preset is not None and cfg.cladding is None,

@@ -82,9 +82,8 @@ def reproduce_command(
 ) -> None:
     """Run the paper's study for the chosen buildings and write tables, figures and report.html."""
     from vfcc.report.figures import check_formats
-    from vfcc.study.paper_tables import HAZARDS
     from vfcc.study.report import study_records, study_verdict, write_report
-    from vfcc.study.runner import StudyConfig, run_study
+    from vfcc.study.runner import StudyConfig, run_study, study_steps
 
     with user_errors(interrupted=INTERRUPTED):
         if building not in ("sac9", "sac20", "both"):
@@ -116,7 +115,7 @@ def reproduce_command(
             fidelity=fidelity,
             fidelity_wind_duration=fidelity_wind_duration,
         )
-        n_steps = 3 * len(HAZARDS) * len(buildings)  # Blast: UN, ON and the sensitivity runs
+        n_steps = study_steps(config)  # one per simulation, sensitivity re-runs included
         if fidelity:
             from vfcc.study.runner import fidelity_config
             from vfcc.study.sensitivity import fidelity_tasks

@@ -26,6 +26,7 @@ from vfcc.control.cases import CaseSetup
 from vfcc.errors import SimulationError
 from vfcc.hazards.excitations import Loading
 from vfcc.metrics import PEAK_VARIABLES, PROFILE_VARIABLES, peak_profile_values, peak_values
+from vfcc.report.netcdf import decimate_history
 from vfcc.simulate import simulate
 from vfcc.simulate.validity import record_statuses
 
@@ -80,12 +81,15 @@ class CaseResult:
 
 
 def decimate(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
-    """The :data:`HISTORY_VARIABLES` of ``ds`` every ``history_dt`` seconds, as float32."""
-    step = max(1, round(history_dt / float(ds.attrs.get("dt", history_dt))))
+    """The :data:`HISTORY_VARIABLES` of ``ds`` every ``history_dt`` seconds [s], as float32.
+
+    The result says its sampling (attributes ``decimation_step``, ``history_dt`` [s] and ``decimation``);
+    peaks are taken from ``ds`` (every step) before this is called, never from the sampled history.
+    """
     keep = [v for v in HISTORY_VARIABLES if v in ds]
-    small = ds[keep].isel(time=slice(None, None, step)).astype("float32")
-    small.attrs.update(ds.attrs)
-    small.attrs["decimation"] = f"every {step} steps of the integration step"
+    small = decimate_history(ds[keep], history_dt).astype("float32")
+    small.attrs["decimation"] = (f"every {small.attrs['decimation_step']} steps of the integration step; peaks "
+                                 "are taken over every step before sampling")  # fmt: skip
     return small
 
 

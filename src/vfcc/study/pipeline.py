@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from vfcc.control.cases import CaseBuilder, ConnectionParameters
+from vfcc.control.semiactive import resolve_case
 from vfcc.design.procedure import Design
 from vfcc.errors import InvalidInputError
 from vfcc.hazards.excitations import HazardSpec, SeismicHazard, hazard_loading
@@ -45,6 +46,7 @@ __all__ = [
     "project_connection",
     "run_hazard",
     "run_project",
+    "shared_builder",
     "verification_table",
 ]
 
@@ -129,13 +131,22 @@ def case_builder(project: Project, connection: ConnectionParameters) -> CaseBuil
 # ------------------------------------------------------------------------------------------- hazards
 @dataclass(frozen=True, eq=False)
 class HazardTask:
-    """One hazard of a project with the connection and the cases to simulate (picklable)."""
+    """One hazard of a project with the connection and the cases to simulate (picklable).
+
+    ``builder`` is the case builder the tasks of one project share (:func:`shared_builder`: its LQR gain
+    is solved once, not once per hazard); None builds it from ``project`` and ``connection``.
+    """
 
     project: Project
     connection: ConnectionParameters
     hazard: HazardSpec
     cases: tuple[str, ...]
     scale_factor: float | None = None  # the factor already applied to a suite motion (reports)
+    builder: CaseBuilder | None = None
+
+    def case_builder(self) -> CaseBuilder:
+        """The shared builder, or one built from the project and the connection."""
+        return self.builder if self.builder is not None else case_builder(self.project, self.connection)
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,6 +170,19 @@ class HazardOutcome:
     def name(self) -> str:
         """The hazard's name."""
         return self.hazard.name
+
+
+#: Cases whose controller needs the LQR gain (every semi-active law but passive-on/off and MHF).
+_GAIN_CASES = ("lqr", "lqg", "bangbang", "local")
+
+
+def shared_builder(project: Project, connection: ConnectionParameters) -> CaseBuilder:
+    """The case builder of a project's hazard tasks, with its LQR gain solved here when a case needs it
+    (the Riccati solution costs ≈ 1 s for sac20: once per project instead of once per hazard)."""
+    builder = case_builder(project, connection)
+    if any(resolve_case(c) in _GAIN_CASES for c in (*project.cases, *project.blast_cases)):
+        builder.lqr_gain()
+    return builder
 
 
 def suite_hazards(project: Project, record_dir: str | Path | None) -> tuple[list[SeismicHazard], MotionSuite]:
@@ -189,10 +213,12 @@ def hazard_tasks(
         quakes = [(h, suite[h.name].scale_factor) for h in hazards]
     specs: list[tuple[HazardSpec, float | None]] = [(w, None) for w in project.winds]
     specs += quakes + [(e, None) for e in project.earthquakes] + [(b, None) for b in project.blasts]
+    builder = shared_builder(project, connection) if specs else None
     tasks = [
-        HazardTask(project, connection, h, project.blast_cases if h.kind == "blast" else project.cases, factor)
+        HazardTask(project, connection, h, project.blast_cases if h.kind == "blast" else project.cases, factor,
+                   builder=builder)
         for h, factor in specs
-    ]
+    ]  # fmt: skip
     return tasks, suite
 
 
@@ -208,9 +234,10 @@ def run_hazard(task: HazardTask, tick: ProgressCallback) -> HazardOutcome:
     """Every case of one hazard through the case runner (:func:`vfcc.study.case_runner.run_case_batch`)."""
     t0 = time.perf_counter()
     project = task.project
-    builder = case_builder(project, task.connection)
+    builder = task.case_builder()
     loading = hazard_loading(task.hazard, builder.vfcc_model, dt=project.numerics.time_steps[task.hazard.kind])
-    history = project.numerics.history_dt if project.numerics.save_histories else None
+    n = project.numerics
+    history = n.history_dt(task.hazard.kind) if n.save_histories else None
     results: dict[str, CaseResult] = {}
     for case in task.cases:
         (results[case],) = run_case_batch(builder.setup(case), [loading], history=history)

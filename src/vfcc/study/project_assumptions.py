@@ -93,8 +93,12 @@ def _numerics(result: ProjectResult) -> list[Assumption]:
     where = "vfcc.hazards.excitations.DEFAULT_TIME_STEPS (dt-halving tests)"
     rows = [_row(result, f"numerics.{kind}_dt", f"{kind} integration step", f"{dt:g}", "s", "ASSUMED", where)
             for kind, dt in n.time_steps.items()]  # fmt: skip
-    rows.append(_row(result, "numerics.history_dt", "history sampling", f"{n.history_dt:g}", "s", "ASSUMED",
-                     "vfcc.project"))  # fmt: skip
+    for kind, dt in n.history_dts.items():  # set by its own key, by history_dt (every hazard) or the default
+        key = f"numerics.{kind}_history_dt"
+        if key not in result.project.explicit and "numerics.history_dt" in result.project.explicit:
+            key = "numerics.history_dt"
+        rows.append(_row(result, key, f"{kind} history sampling", f"{dt:g}", "s", "ASSUMED",
+                         "vfcc.project.DEFAULT_HISTORY_DTS (peaks from every step)"))  # fmt: skip
     return rows
 
 

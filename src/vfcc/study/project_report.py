@@ -20,7 +20,7 @@ import math
 import os
 import platform
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -311,7 +311,7 @@ def write_project_report(
     written = _sections(rep, result, tables_dir)
     written += _figures(rep, result, figures_dir, formats)
     histories = _write_histories(result, hist_dir, prov) if p.numerics.save_histories else []
-    _files(rep, out, written, histories, p.numerics.history_dt)
+    _files(rep, out, written, histories, p.numerics.history_dts)
     rep.paragraph(
         f"Simulations and design took {result.runtime:.1f} s on {platform.machine()} with {os.cpu_count()} CPUs "
         f"(Python {platform.python_version()})."
@@ -324,11 +324,14 @@ def slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-") or "hazard"
 
 
-def _files(rep: HtmlReport, out: Path, written: list[Path], histories: list[Path], history_dt: float) -> None:
+def _files(
+    rep: HtmlReport, out: Path, written: list[Path], histories: list[Path], history_dts: Mapping[str, float]
+) -> None:
     rep.heading("Files")
     links = [(os.path.relpath(p, out), os.path.relpath(p, out)) for p in written]
     if histories:
+        every = ", ".join(f"{kind} {dt:g} s" for kind, dt in history_dts.items())
         links.append(("histories/", f"histories/: {len(histories)} time histories (CF-1.8 netCDF, sampled every "
-                                    f"{history_dt:g} s)"))  # fmt: skip
+                                    f"{every}; peaks from every integration step)"))  # fmt: skip
     items = "".join(f'<li><a href="{html.escape(h)}">{html.escape(t)}</a></li>' for h, t in links)
     rep.raw(f"<ul>{items}</ul>")

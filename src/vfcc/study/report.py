@@ -291,7 +291,10 @@ def study_assumptions(cfg: StudyConfig) -> list[Assumption]:
         a("LuGre σ1", "2 · 0.1 · sqrt(σ0 m_b)", "N s/m", "ASSUMED", "vfcc.devices.lugre"),
         a("LuGre F_s/F_c", "1.3", "-", "ASSUMED", "vfcc.devices.lugre"),
         a("LuGre Stribeck velocity v_s", "5", "mm/s", "ASSUMED", "vfcc.devices.lugre"),
-        a("history_dt (saved histories)", f"{cfg.history_dt:g}", "s", "ASSUMED", "StudyConfig"),
+        a("history_dt (saved histories: earthquakes, blast)", f"{cfg.history_dt:g}", "s", "ASSUMED",
+          "vfcc.project.DEFAULT_HISTORY_DTS (peaks from every integration step)"),
+        a("wind_history_dt (saved histories: wind)", f"{cfg.wind_history_dt:g}", "s", "ASSUMED",
+          "vfcc.project.DEFAULT_HISTORY_DTS (no load content above 5 Hz; peaks from every integration step)"),
     ]  # fmt: skip
     if opts.lugre_options:
         items.append(a("LuGre options", str(opts.lugre_options), "", "ASSUMED", "CaseOptions.lugre_options"))
@@ -459,7 +462,8 @@ def write_report(
         if label != "history":
             rep.link(os.path.relpath(path, out), f"{label}: {path.name}")
     if cfg.save_histories:
-        rep.link("histories/", f"time histories (CF-1.8 netCDF, decimated to {cfg.history_dt:g} s): histories/")
+        rep.link("histories/", f"time histories (CF-1.8 netCDF, sampled every {cfg.history_dt:g} s, wind "
+                               f"{cfg.wind_history_dt:g} s; peaks from every step): histories/")
     return rep.write(out / "report.html")
 
 

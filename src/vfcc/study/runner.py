@@ -8,6 +8,7 @@ responses of Tables 3–4 and the indices J1, J2 of Table 5, the peak profiles o
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -16,19 +17,19 @@ import numpy as np
 import xarray as xr
 
 from vfcc._validation import positive_float
-from vfcc.control.cases import CaseBuilder, CaseOptions, ConnectionParameters
+from vfcc.control.cases import CaseOptions, ConnectionParameters
 from vfcc.errors import InvalidInputError, UnknownPresetError
 from vfcc.hazards.blast import BlastScenario, blast_preset
-from vfcc.hazards.excitations import DEFAULT_TIME_STEPS, WIND_FIELD_DT, WindHazard, hazard_loading
+from vfcc.hazards.excitations import DEFAULT_TIME_STEPS, WIND_FIELD_DT, HazardSpec, WindHazard, hazard_loading
 from vfcc.hazards.suite import MotionSuite
 from vfcc.hazards.wind import WindSite
-from vfcc.project import Project, load_project
+from vfcc.project import DEFAULT_HISTORY_DTS, Project, load_project
 from vfcc.structure import PRESET_NAMES, get_preset
 
 from .case_runner import CaseResult, run_case_batch
 from .executor import ProgressCallback, run_tasks
 from .paper_tables import HAZARDS
-from .pipeline import HazardOutcome, HazardTask, case_builder, hazard_tasks, project_connection, run_hazard, task_cost
+from .pipeline import HazardOutcome, HazardTask, hazard_tasks, project_connection, run_hazard, task_cost
 
 #: The paper's cases (no LQR under blast).
 STUDY_CASES: tuple[str, ...] = ("UN", "ON", "LQR")
@@ -78,8 +79,9 @@ class StudyConfig:
         UN connector split, bumper model, LQR weight scale (:class:`CaseOptions`).
     save_histories:
         Keep decimated time histories (netCDF) in the result.
-    history_dt:
-        Sampling of the saved histories [s].
+    history_dt, wind_history_dt:
+        Sampling of the saved histories [s] under earthquakes and blast (ASSUMED 20 ms) and under wind
+        (ASSUMED 0.1 s; :data:`vfcc.project.DEFAULT_HISTORY_DTS`). Peaks are taken over every step.
     sensitivity:
         Also run the blast with the other bumper-unloading and UN-split choices (REFERENCE §12).
     run_design:
@@ -114,7 +116,8 @@ class StudyConfig:
     blast_duration: float = 8.0
     case_options: CaseOptions = field(default_factory=CaseOptions)
     save_histories: bool = True
-    history_dt: float = 0.02
+    history_dt: float = DEFAULT_HISTORY_DTS["seismic"]
+    wind_history_dt: float = DEFAULT_HISTORY_DTS["wind"]
     sensitivity: bool = True
     run_design: bool = True
     fidelity: bool = False
@@ -134,7 +137,7 @@ class StudyConfig:
         if self.parameters not in ("paper", "design"):
             raise InvalidInputError("parameters", self.parameters, "'paper' or 'design'")
         for name in ("seismic_dt", "blast_dt", "wind_dt", "synthetic_duration", "wind_duration",
-                     "blast_duration", "history_dt", "wind_field_dt"):  # fmt: skip
+                     "blast_duration", "history_dt", "wind_history_dt", "wind_field_dt"):  # fmt: skip
             positive_float(name, getattr(self, name), unit="s")
         if self.record_duration is not None:
             positive_float("record_duration", self.record_duration, unit="s")
@@ -209,7 +212,9 @@ def study_project(building: str, cfg: StudyConfig) -> Project:
                    for b in base.blasts if "Blast" in cfg.hazards)  # fmt: skip
     numerics = replace(base.numerics, time_steps={"seismic": cfg.seismic_dt, "wind": cfg.wind_dt,
                                                   "blast": cfg.blast_dt},
-                       history_dt=cfg.history_dt, save_histories=cfg.save_histories)  # fmt: skip
+                       history_dts={"seismic": cfg.history_dt, "blast": cfg.history_dt,
+                                    "wind": cfg.wind_history_dt},
+                       save_histories=cfg.save_histories)  # fmt: skip
     return replace(
         base, winds=winds, blasts=blasts, paper_suite=suite, numerics=numerics, case_options=cfg.case_options,
         connection_source="design" if cfg.parameters == "design" else "paper",
@@ -223,21 +228,81 @@ def _design(building: str) -> object:
     return design
 
 
+@dataclass(frozen=True)
+class _Variant:
+    """One sensitivity re-run: ``case`` under ``hazard`` with the :class:`CaseOptions` ``changes``."""
+
+    case: str
+    hazard: HazardSpec
+    changes: tuple[tuple[str, object], ...] = ()
+    energy: bool = False
+
+
+@dataclass(frozen=True)
+class _SensitivityRow:
+    """One sensitivity row: the choice, its default and alternative, and the runs whose peaks it takes
+    (the largest over ``runs``)."""
+
+    case: str
+    label: str
+    default: object
+    alternative: object
+    runs: tuple[_Variant, ...]
+
+
+#: Gust-to-mean conversions V_3s/V of the wind sensitivity rows [-] and its independent segments.
+WIND_GUSTS: tuple[float, ...] = (1.43, 1.0)
+WIND_SEGMENTS = 6
+
+
+def _sensitivity_plan(hazard: HazardSpec, o: CaseOptions) -> list[_SensitivityRow]:
+    """The sensitivity rows of a hazard: blast bumper unloading and UN split (REFERENCE §12); UN wind
+    under the other gust-to-mean conversions and over ``WIND_SEGMENTS`` independent segments."""
+    if isinstance(hazard, WindHazard):
+        rows = [_SensitivityRow("UN", "wind: gust-to-mean conversion V_3s/V", hazard.site.gust_to_mean, g,
+                                (_Variant("UN", replace(hazard, site=replace(hazard.site, gust_to_mean=g))),))
+                for g in WIND_GUSTS]  # fmt: skip
+        seed = hazard.seed if isinstance(hazard.seed, int) else 1
+        segments = tuple(_Variant("UN", replace(hazard, seed=seed + k)) for k in range(WIND_SEGMENTS))
+        k = WIND_SEGMENTS
+        label = f"wind: duration × {k} ({k} independent segments, seeds +0..{k - 1}; 1 h for 600 s)"
+        return [*rows, _SensitivityRow("UN", label, f"{hazard.duration:g} s, seed {hazard.seed}",
+                                       f"{WIND_SEGMENTS} × {hazard.duration:g} s", segments)]  # fmt: skip
+    if hazard.kind == "blast":
+        unloading = "elastic" if o.bumper_unloading == "damped" else "damped"
+        split = "uniform" if o.conventional_split == "by_type" else "by_type"
+        return [
+            _SensitivityRow("ON", "bumper unloading", o.bumper_unloading, unloading,
+                            (_Variant("ON", hazard, (("bumper_unloading", unloading),), energy=True),)),
+            _SensitivityRow("UN", "UN connector split", o.conventional_split, split,
+                            (_Variant("UN", hazard, (("conventional_split", split),), energy=True),)),
+        ]  # fmt: skip
+    return []
+
+
+def _is_base(variant: _Variant, hazard: HazardSpec) -> bool:
+    """True when ``variant`` is the hazard's own run (same hazard, no changes): its peaks are reused."""
+    return not variant.changes and not variant.energy and variant.hazard == hazard
+
+
 @dataclass(frozen=True, eq=False)
 class _StudyTask:
-    """A design run (``hazard`` None) or one hazard task of the pipeline, with the study's config."""
+    """A design run (``hazard`` None), one hazard task of the pipeline, or one sensitivity re-run
+    (``variant``) of that hazard, with the study's config."""
 
     building: str
     config: StudyConfig
     hazard: HazardTask | None = None
+    variant: _Variant | None = None
 
 
 def _cost(task: _StudyTask) -> float:
     """Relative cost (steps × stories × cases) to schedule the longest tasks first."""
     if task.hazard is None:
         return 1e6 * get_preset(task.building).building.n_stories
-    extra = 2 if task.config.sensitivity and task.hazard.hazard.kind in ("wind", "blast") else 0
-    return task_cost(task.hazard) * (len(task.hazard.cases) + extra) / len(task.hazard.cases)
+    if task.variant is not None:
+        return task_cost(task.hazard) / len(task.hazard.cases)
+    return task_cost(task.hazard)
 
 
 def _as_hazard_run(building: str, outcome: HazardOutcome) -> HazardRun:
@@ -259,21 +324,56 @@ def _as_hazard_run(building: str, outcome: HazardOutcome) -> HazardRun:
     )
 
 
+def _run_variant(task: HazardTask, variant: _Variant) -> dict[str, float]:
+    """Peaks of one sensitivity re-run (loads on the VFCC model, as the hazard's own run)."""
+    builder = task.case_builder()
+    dt = task.project.numerics.time_steps[variant.hazard.kind]
+    loading = hazard_loading(variant.hazard, builder.vfcc_model, dt=dt)
+    if variant.changes:
+        builder = builder.with_options(**dict(variant.changes))
+    (result,) = run_case_batch(builder.setup(variant.case), [loading], energy=variant.energy)
+    return _peaks(result)
+
+
 def _run_study_task(task: _StudyTask, tick: ProgressCallback) -> Any:
     if task.hazard is None:
         return _design(task.building)
-    outcome = run_hazard(task.hazard, tick)
-    run = _as_hazard_run(task.building, outcome)
-    cfg = task.config
-    sensitivity: list[dict[str, object]] = []
-    if cfg.sensitivity and not run.errors and outcome.kind in ("wind", "blast"):
-        builder = case_builder(task.hazard.project, task.hazard.connection)
-        if outcome.kind == "blast":
-            sensitivity = _blast_sensitivity(builder, task.hazard, run.peaks, task.building)
-            tick(f"{task.building} Blast sensitivity")
-        else:
-            sensitivity = _wind_sensitivity(builder, task.hazard, run.peaks["UN"], task.building)
-    return run, sensitivity
+    if task.variant is not None:
+        peaks = _run_variant(task.hazard, task.variant)
+        tick(f"{task.building} {task.hazard.hazard.name} sensitivity")
+        return peaks
+    return _as_hazard_run(task.building, run_hazard(task.hazard, tick))
+
+
+def _sensitivity_rows(
+    building: str, rows: Sequence[_SensitivityRow], hazard: HazardSpec, run: HazardRun,
+    variant_peaks: Mapping[_Variant, dict[str, float]],
+) -> list[dict[str, object]]:  # fmt: skip
+    """The table rows of one hazard's sensitivity plan (none when the hazard's own run failed)."""
+    if run.errors:
+        return []
+    out = []
+    for row in rows:
+        peaks = [run.peaks[v.case] if _is_base(v, hazard) else variant_peaks[v] for v in row.runs]
+        p = {q: max(s[q] for s in peaks) for q in ("drift", "accel", "cladding")}
+        out.append(_sensitivity_row(building, row.case, row.label, row.default, row.alternative,
+                                    run.peaks[row.case], p))  # fmt: skip
+    return out
+
+
+def study_steps(config: StudyConfig) -> int:
+    """How many progress labels :func:`run_study` reports (one per simulation; a progress bar's total)."""
+    n = 0
+    for building in config.buildings:
+        project = study_project(building, config)
+        n += sum(len(project.cases) for h in config.hazards if h.startswith("EQ"))
+        specs: list[HazardSpec] = [*project.winds, *project.blasts]
+        for spec in specs:
+            n += len(project.blast_cases if spec.kind == "blast" else project.cases)
+            if config.sensitivity:
+                n += sum(not _is_base(v, spec) for row in _sensitivity_plan(spec, project.case_options)
+                         for v in row.runs)  # fmt: skip
+    return n
 
 
 def run_study(
@@ -310,17 +410,30 @@ def run_study(
         order = {h: i for i, h in enumerate(cfg.hazards)}
         hazard_list = sorted((t for t in hazard_list if t.hazard.name in order), key=lambda t: order[t.hazard.name])
         tasks += [_StudyTask(building, cfg, t) for t in hazard_list]
+    plans: dict[int, list[_SensitivityRow]] = {}
+    for i, t in enumerate(list(tasks)):  # each re-run is a task of its own (both cores share them)
+        assert t.hazard is not None
+        plans[i] = _sensitivity_plan(t.hazard.hazard, t.hazard.project.case_options) if cfg.sensitivity else []
+        variants = dict.fromkeys(v for row in plans[i] for v in row.runs if not _is_base(v, t.hazard.hazard))
+        tasks += [_StudyTask(t.building, cfg, t.hazard, v) for v in variants]
     tasks += [_StudyTask(b, cfg) for b in cfg.buildings if cfg.run_design and b not in designs]
     results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress)
-    runs = [r for t, r in zip(tasks, results, strict=True) if t.hazard is not None]
-    designs.update({t.building: r for t, r in zip(tasks, results, strict=True) if t.hazard is None})
+    done = list(zip(tasks, results, strict=True))
+    runs = {i: r for i, (t, r) in enumerate(done) if t.hazard is not None and t.variant is None}
+    designs.update({t.building: r for t, r in done if t.hazard is None})
+    sensitivity: list[dict[str, object]] = []
+    for i, rows in plans.items():
+        t = tasks[i]
+        assert t.hazard is not None
+        variant_peaks = {u.variant: r for u, r in done if u.hazard is t.hazard and u.variant is not None}
+        sensitivity += _sensitivity_rows(t.building, rows, t.hazard.hazard, runs[i], variant_peaks)
     return StudyResult(
         config=cfg,
-        runs=tuple(run for run, _ in runs),
+        runs=tuple(runs.values()),
         suites=suites,
         connections=connections,
         designs={b: designs[b] for b in cfg.buildings if b in designs},
-        sensitivity=[row for _, rows in runs for row in rows],
+        sensitivity=sensitivity,
         runtime=time.perf_counter() - t_start,
         fidelity=_fidelity(cfg, workers, progress) if cfg.fidelity else None,
     )
@@ -343,25 +456,6 @@ def _fidelity(cfg: StudyConfig, workers: int, progress: ProgressCallback | None)
     return run_fidelity(fidelity_config(cfg), workers=workers, progress=progress)
 
 
-def _blast_sensitivity(
-    builder: CaseBuilder, task: HazardTask, base: dict[str, dict[str, float]], building: str
-) -> list[dict[str, object]]:
-    """Blast peaks under the alternative choices of REFERENCE §12 (bumper unloading, UN split)."""
-    rows: list[dict[str, object]] = []
-    o = builder.options
-    loading = hazard_loading(task.hazard, builder.vfcc_model, dt=task.project.numerics.time_steps["blast"])
-    for label, case, changes in (
-        ("bumper unloading", "ON", {"bumper_unloading": "elastic" if o.bumper_unloading == "damped" else "damped"}),
-        ("UN connector split", "UN",
-         {"conventional_split": "uniform" if o.conventional_split == "by_type" else "by_type"}),
-    ):  # fmt: skip
-        (result,) = run_case_batch(builder.with_options(**changes).setup(case), [loading], energy=True)
-        p = _peaks(result)
-        (key, value), = changes.items()
-        rows.append(_sensitivity_row(building, case, label, getattr(o, key), value, base[case], p))
-    return rows
-
-
 def _sensitivity_row(
     building: str, case: str, label: str, default: object, alternative: object,
     base: dict[str, float], p: dict[str, float],
@@ -375,31 +469,3 @@ def _sensitivity_row(
         **{f"{q}_{which}": v[q] for q in ("drift", "accel", "cladding") for which, v in (("default", base),
                                                                                        ("alternative", p))},
     }  # fmt: skip
-
-
-def _wind_sensitivity(
-    builder: CaseBuilder, task: HazardTask, base: dict[str, float], building: str
-) -> list[dict[str, object]]:
-    """UN wind peaks (linear, cheap) under the unstated wind choices: gust-to-mean conversion and duration."""
-    setup = builder.setup("UN")
-    wind = task.hazard
-    assert isinstance(wind, WindHazard)
-    dt = task.project.numerics.time_steps["wind"]
-
-    def peaks(h: WindHazard) -> dict[str, float]:
-        (result,) = run_case_batch(setup, [hazard_loading(h, builder.vfcc_model, dt=dt)])
-        return _peaks(result)
-
-    rows = []
-    for g in (1.43, 1.0):
-        p = peaks(replace(wind, site=replace(wind.site, gust_to_mean=g)))
-        rows.append(_sensitivity_row(building, "UN", "wind: gust-to-mean conversion V_3s/V",
-                                     wind.site.gust_to_mean, g, base, p))  # fmt: skip
-    seed = wind.seed if isinstance(wind.seed, int) else 1
-    segments = [peaks(replace(wind, seed=seed + k)) for k in range(6)]
-    p = {q: max(s[q] for s in segments) for q in ("drift", "accel", "cladding")}
-    rows.append(_sensitivity_row(
-        building, "UN", "wind: duration × 6 (6 independent segments, seeds +0..5; 1 h for 600 s)",
-        f"{wind.duration:g} s, seed {wind.seed}", f"6 × {wind.duration:g} s", base, p,
-    ))  # fmt: skip
-    return rows

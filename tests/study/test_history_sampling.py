@@ -1,0 +1,72 @@
+"""History sampling per hazard ([numerics] *_history_dt) and the study's progress count."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vfcc.errors import ConfigError
+from vfcc.project import DEFAULT_HISTORY_DTS, load_project
+from vfcc.study.case_runner import decimate
+from vfcc.study.runner import StudyConfig, run_study, study_steps
+
+BASE = """schema = 1
+name = "h"
+[building]
+preset = "sac9"
+[[wind]]
+duration = 10.0
+"""
+
+
+def _numerics(tmp_path: Path, text: str) -> dict[str, float]:
+    path = tmp_path / "p.toml"
+    path.write_text(BASE + "[numerics]\n" + text, encoding="utf-8")
+    return dict(load_project(path).numerics.history_dts)
+
+
+def test_each_hazard_has_its_own_sampling_key_and_history_dt_sets_the_rest(tmp_path: Path) -> None:
+    assert _numerics(tmp_path, "") == {"seismic": 0.02, "wind": 0.1, "blast": 0.02} == DEFAULT_HISTORY_DTS
+    assert _numerics(tmp_path, "history_dt = 0.05\n") == {"seismic": 0.05, "wind": 0.05, "blast": 0.05}
+    assert _numerics(tmp_path, "history_dt = 0.05\nwind_history_dt = 0.5\n") == {
+        "seismic": 0.05, "wind": 0.5, "blast": 0.05}  # fmt: skip
+    assert _numerics(tmp_path, "blast_history_dt = 0.001\n")["blast"] == 0.001
+    with pytest.raises(ConfigError, match="wind_history_dt"):
+        _numerics(tmp_path, "wind_history_dt = 0\n")
+
+
+def test_shipped_projects_sample_wind_at_0_1_s() -> None:
+    for name in ("sac9", "sac20", "office12"):
+        assert dict(load_project(name).numerics.history_dts) == DEFAULT_HISTORY_DTS
+
+
+def test_decimated_history_states_its_sampling() -> None:
+    import xarray as xr
+
+    dt, n = 0.002, 1001
+    t = np.arange(n) * dt
+    ds = xr.Dataset({"drift_ratio": (("time", "story"), np.sin(t)[:, None] * np.ones(3))}, coords={"time": t},
+                    attrs={"dt": dt})  # fmt: skip
+    small = decimate(ds, 0.1)
+    assert small.sizes["time"] == 21 and small["drift_ratio"].dtype == np.float32
+    assert small.attrs["decimation_step"] == 50 and small.attrs["history_dt"] == pytest.approx(0.1)
+    assert "every step" in small.attrs["decimation"]
+    np.testing.assert_allclose(small["time"].values, t[::50])
+
+
+def test_study_reports_one_progress_label_per_simulation_and_samples_wind_coarser() -> None:
+    cfg = StudyConfig(buildings=("sac9",), hazards=("Wind", "Blast"), wind_duration=4.0, blast_duration=0.5,
+                      run_design=False)  # fmt: skip
+    labels: list[str] = []
+    result = run_study(cfg, progress=labels.append)
+    # Wind: UN, ON, LQR + 2 gust rows + 5 new segments (segment +0 is the wind's own UN run);
+    # Blast: UN, ON + 2 re-runs
+    assert len(labels) == study_steps(cfg) == 3 + 2 + 5 + 2 + 2
+    wind, blast = result.run("sac9", "Wind"), result.run("sac9", "Blast")
+    assert wind.responses["UN"].attrs["history_dt"] == pytest.approx(0.1)
+    assert blast.responses["ON"].attrs["history_dt"] == pytest.approx(0.02)
+    rows = {r["choice"]: r for r in result.sensitivity}
+    segments = next(r for c, r in rows.items() if c.startswith("wind: duration"))
+    assert segments["drift_alternative"] >= segments["drift_default"] == wind.peaks["UN"]["drift"]
