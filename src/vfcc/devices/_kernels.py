@@ -356,14 +356,18 @@ def bumper_pass(
             indent[j] = 0.0
 
 
-@njit(cache=True)
+#: Steps per block of :func:`energy_kernel` (its transposed block of states stays in L1).
+ENERGY_BLOCK = 32
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
 def energy_kernel(
     states: np.ndarray,
-    m_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
-    k_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
-    c_csr: tuple[np.ndarray, np.ndarray, np.ndarray],
+    mass: tuple[np.ndarray, np.ndarray, np.ndarray],
+    stiffness: tuple[np.ndarray, np.ndarray, np.ndarray],
+    damping: tuple[np.ndarray, np.ndarray, np.ndarray],
+    loads: tuple[np.ndarray, np.ndarray, np.ndarray],
     u: np.ndarray,
-    e_exo: np.ndarray,
     forces: np.ndarray,
     n_floors: int,
     dt: float,
@@ -372,57 +376,78 @@ def energy_kernel(
     viscous: np.ndarray,
     work_in: np.ndarray,
     device_work: np.ndarray,
-) -> None:
+) -> None:  # pragma: no cover - compiled
     """Energy histories of a batch (see :func:`vfcc.simulate._nonlinear.energy_histories_numpy`).
 
     kinetic ½ vᵀMv, strain ½ xᵀKx, cumulative trapezoidal ∫vᵀCv dt and ∫vᵀ f_ext dt with
-    f_ext = ``e_exo`` u (u: (B, nt, m) active exogenous inputs, e_exo: (3n, m)), and per-node
-    cumulative device work Σ F_k (x_c,k+1 − x_c,k) (exact for forces held over each step).
+    f_ext = e u (u: (B, nt, m) active exogenous inputs), and per-node cumulative device work
+    Σ F_k (x_c,k+1 − x_c,k) (exact for forces held over each step).
+
+    ``mass``, ``stiffness``, ``damping`` are the nonzero entries (row, column, value) of M, K, C (3n × 3n)
+    and ``loads`` those of e (3n × m). The quadratic forms are summed entry by entry over blocks of
+    :data:`ENERGY_BLOCK` steps held transposed (every entry is one vector operation over the block's
+    steps), instead of row by row for each step.
     """
     n3 = 3 * n_floors
+    n_s = states.shape[2]
     nc = forces.shape[2]
     m = u.shape[2]
-    m_ptr, m_idx, m_val = m_csr
-    k_ptr, k_idx, k_val = k_csr
-    c_ptr, c_idx, c_val = c_csr
+    blk = ENERGY_BLOCK
+    xt = np.empty((n_s, blk))
+    ut = np.empty((max(m, 1), blk))
+    e_k, e_s, p_v, p_in = np.empty(blk), np.empty(blk), np.empty(blk), np.empty(blk)
+    work = np.empty(nc)
+    x_prev = np.empty(nc)
     for b in range(states.shape[0]):
         p_prev_v = 0.0
         p_prev_in = 0.0
-        for t in range(states.shape[1]):
-            e_k = 0.0
-            e_s = 0.0
-            p_v = 0.0
-            p_in = 0.0
-            for i in range(n3):
-                vi = states[b, t, n3 + i]
-                s_m = 0.0
-                for jj in range(m_ptr[i], m_ptr[i + 1]):
-                    s_m += m_val[jj] * states[b, t, n3 + m_idx[jj]]
-                s_c = 0.0
-                for jj in range(c_ptr[i], c_ptr[i + 1]):
-                    s_c += c_val[jj] * states[b, t, n3 + c_idx[jj]]
-                s_k = 0.0
-                for jj in range(k_ptr[i], k_ptr[i + 1]):
-                    s_k += k_val[jj] * states[b, t, k_idx[jj]]
-                f_i = 0.0
+        work[:] = 0.0
+        for t0 in range(0, states.shape[1], blk):
+            nb = min(blk, states.shape[1] - t0)
+            for ll in range(nb):
+                for j in range(n_s):
+                    xt[j, ll] = states[b, t0 + ll, j]
                 for c in range(m):
-                    f_i += e_exo[i, c] * u[b, t, c]
-                e_k += vi * s_m
-                p_v += vi * s_c
-                e_s += states[b, t, i] * s_k
-                p_in += vi * f_i
-            kinetic[b, t] = 0.5 * e_k
-            strain[b, t] = 0.5 * e_s
-            if t == 0:
-                viscous[b, 0] = 0.0
-                work_in[b, 0] = 0.0
+                    ut[c, ll] = u[b, t0 + ll, c]
+            e_k[:] = 0.0
+            e_s[:] = 0.0
+            p_v[:] = 0.0
+            p_in[:] = 0.0
+            rows, cols, vals = mass
+            for e in range(vals.shape[0]):
+                w, r, c = vals[e], n3 + rows[e], n3 + cols[e]
+                for ll in range(nb):
+                    e_k[ll] += w * xt[r, ll] * xt[c, ll]
+            rows, cols, vals = stiffness
+            for e in range(vals.shape[0]):
+                w, r, c = vals[e], rows[e], cols[e]
+                for ll in range(nb):
+                    e_s[ll] += w * xt[r, ll] * xt[c, ll]
+            rows, cols, vals = damping
+            for e in range(vals.shape[0]):
+                w, r, c = vals[e], n3 + rows[e], n3 + cols[e]
+                for ll in range(nb):
+                    p_v[ll] += w * xt[r, ll] * xt[c, ll]
+            rows, cols, vals = loads
+            for e in range(vals.shape[0]):
+                w, r, c = vals[e], n3 + rows[e], cols[e]
+                for ll in range(nb):
+                    p_in[ll] += w * xt[r, ll] * ut[c, ll]
+            for ll in range(nb):
+                t = t0 + ll
+                kinetic[b, t] = 0.5 * e_k[ll]
+                strain[b, t] = 0.5 * e_s[ll]
+                if t == 0:
+                    viscous[b, 0] = 0.0
+                    work_in[b, 0] = 0.0
+                else:
+                    viscous[b, t] = viscous[b, t - 1] + 0.5 * (p_v[ll] + p_prev_v) * dt
+                    work_in[b, t] = work_in[b, t - 1] + 0.5 * (p_in[ll] + p_prev_in) * dt
+                    f = forces[b, t - 1]
+                    for j in range(nc):  # the running sums stay in a small vector: one pass over F
+                        work[j] += f[j] * (xt[n_floors + j, ll] - x_prev[j])
+                device_work[b, t, :] = work
                 for j in range(nc):
-                    device_work[b, 0, j] = 0.0
-            else:
-                viscous[b, t] = viscous[b, t - 1] + 0.5 * (p_v + p_prev_v) * dt
-                work_in[b, t] = work_in[b, t - 1] + 0.5 * (p_in + p_prev_in) * dt
-                for j in range(nc):
-                    dx = states[b, t, n_floors + j] - states[b, t - 1, n_floors + j]
-                    device_work[b, t, j] = device_work[b, t - 1, j] + forces[b, t - 1, j] * dx
-            p_prev_v = p_v
-            p_prev_in = p_in
+                    x_prev[j] = xt[n_floors + j, ll]
+                p_prev_v = p_v[ll]
+                p_prev_in = p_in[ll]

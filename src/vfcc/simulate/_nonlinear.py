@@ -273,11 +273,6 @@ def _controller_maps(
     return cached[1], cached[2], cached[3]
 
 
-def _all_finite(values: FloatArray) -> bool:
-    """True when every value is finite (one summing pass, no temporary: NaN and ±inf propagate)."""
-    return bool(np.isfinite(np.sum(values)))
-
-
 def simulate_devices_compiled(
     model: StructureModel,
     discrete: DiscreteModel,
@@ -412,9 +407,10 @@ def _groups(items: Sequence[_P | None]) -> list[tuple[_P, np.ndarray]]:
     return [(p, np.array(idx)) for p, idx in groups.items()]
 
 
-def _csr(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    q = scipy.sparse.csr_matrix(matrix)
-    return q.indptr.astype(np.int64), q.indices.astype(np.int64), np.asarray(q.data, dtype=np.float64)
+def _entries(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rows, columns, values) of the nonzero entries of ``matrix`` (int64, int64, float64)."""
+    rows, cols = np.nonzero(matrix)
+    return rows.astype(np.int64), cols.astype(np.int64), np.ascontiguousarray(matrix[rows, cols], dtype=np.float64)
 
 
 def _exogenous_map(model: StructureModel, inputs: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -435,9 +431,10 @@ def energy_histories(
     n_rec, nt, _ = states.shape
     out = {name: np.empty((n_rec, nt)) for name in ("kinetic", "strain", "viscous", "input")}
     work = np.empty_like(forces)
+    u, e_exo = _exogenous_map(model, inputs)
     dk.energy_kernel(
-        np.ascontiguousarray(states), _csr(model.M), _csr(model.K), _csr(model.C),
-        *_exogenous_map(model, inputs), np.ascontiguousarray(forces), model.n, dt,
+        np.ascontiguousarray(states), _entries(model.M), _entries(model.K), _entries(model.C), _entries(e_exo),
+        u, np.ascontiguousarray(forces), model.n, dt,
         out["kinetic"], out["strain"], out["viscous"], out["input"], work,
     )  # fmt: skip
     return {
@@ -546,26 +543,27 @@ def simulate_with_devices(
     names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
     if len(set(names)) != len(names):
         names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
-    if not _all_finite(states):
-        limit = bumper_time_step_limit(model, devices)
-        hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
-        raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt")
-    ds = response_dataset(
-        model, state_space, states, inputs, dt,
-        names=names, sources=[exc.source for exc in batch], device_forces=forces,
-    )  # fmt: skip
     node_dims = ("record", "time", "node")
     new_vars: dict[str, tuple[tuple[str, ...], FloatArray]] = {
         "device_force": (node_dims, forces),
         "command": (node_dims, commands),
         "bumper_indentation": (node_dims, indents),
     }
-    if energy:
+    try:  # the response pass also checks that every state is finite
+        ds = response_dataset(
+            model, state_space, states, inputs, dt,
+            names=names, sources=[exc.source for exc in batch], device_forces=forces, variables=new_vars,
+        )  # fmt: skip
+    except SimulationError:
+        limit = bumper_time_step_limit(model, devices)
+        hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
+        raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt") from None
+    if energy:  # after the finiteness check: the energies of a diverged run mean nothing
         histories = energy_histories_numpy if method == "numpy" else energy_histories
         energies = histories(model, states, inputs, forces, dt)
-        new_vars["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
-        new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
-    ds = ds.assign(new_vars)
+        ds["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
+        for name, values in energies.items():
+            ds[name] = (("record", "time"), values)
     for name, (unit, text) in _DEVICE_UNITS.items():
         if name in ds:
             ds[name].attrs.update(units=unit, long_name=text)

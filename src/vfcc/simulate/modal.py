@@ -115,29 +115,64 @@ def advance_modal(
     """Fill z (nt, N) with z_0 = z0 and z_{k+1} = D z_k + P0 u_k + P1 u_{k+1} (D block diagonal).
 
     ``p0``, ``p1`` (N, m) are the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of the m active inputs and
-    ``inputs`` (nt, m) their samples.
+    ``inputs`` (nt, m) their samples. The recurrence runs on contiguous work vectors (first and second
+    coordinate of each 2×2 block, then the 1×1 blocks) so that every step is a few vector operations;
+    each z_{k+1} is then scattered into the history. The arithmetic of every entry is the same as
+    :func:`advance_modal_numpy` with the sums in input order (no reassociation).
     """
-    n = z0.shape[0]
+    n_p = pair_index.shape[0]
+    n_s = single_index.shape[0]
     m = inputs.shape[1]
-    q = np.empty(n)
+    c11 = pair_coef[:, 0].copy()
+    c12 = pair_coef[:, 1].copy()
+    c21 = pair_coef[:, 2].copy()
+    c22 = pair_coef[:, 3].copy()
+    # input maps per work vector, input-major: (m, P) and (m, S)
+    p0a, p1a = np.empty((m, n_p)), np.empty((m, n_p))
+    p0b, p1b = np.empty((m, n_p)), np.empty((m, n_p))
+    p0s, p1s = np.empty((m, n_s)), np.empty((m, n_s))
+    for c in range(m):
+        for p in range(n_p):
+            i = pair_index[p]
+            p0a[c, p], p1a[c, p] = p0[i, c], p1[i, c]
+            p0b[c, p], p1b[c, p] = p0[i + 1, c], p1[i + 1, c]
+        for q in range(n_s):
+            i = single_index[q]
+            p0s[c, q], p1s[c, q] = p0[i, c], p1[i, c]
+    za, zb, zs = np.empty(n_p), np.empty(n_p), np.empty(n_s)
+    qa, qb, qs = np.empty(n_p), np.empty(n_p), np.empty(n_s)
+    for p in range(n_p):
+        za[p], zb[p] = z0[pair_index[p]], z0[pair_index[p] + 1]
+    for q in range(n_s):
+        zs[q] = z0[single_index[q]]
     z[0, :] = z0
     for k in range(inputs.shape[0] - 1):
-        for i in range(n):
-            s = 0.0
-            for c in range(m):
-                s += p0[i, c] * inputs[k, c] + p1[i, c] * inputs[k + 1, c]
-            q[i] = s
-        zk = z[k]
+        qa[:] = 0.0
+        qb[:] = 0.0
+        qs[:] = 0.0
+        for c in range(m):
+            u0 = inputs[k, c]
+            u1 = inputs[k + 1, c]
+            for p in range(n_p):
+                qa[p] += p0a[c, p] * u0 + p1a[c, p] * u1
+                qb[p] += p0b[c, p] * u0 + p1b[c, p] * u1
+            for q in range(n_s):
+                qs[q] += p0s[c, q] * u0 + p1s[c, q] * u1
         zn = z[k + 1]
-        for p in range(pair_index.shape[0]):
-            i = pair_index[p]
-            a = zk[i]
-            b = zk[i + 1]
-            zn[i] = pair_coef[p, 0] * a + pair_coef[p, 1] * b + q[i]
-            zn[i + 1] = pair_coef[p, 2] * a + pair_coef[p, 3] * b + q[i + 1]
-        for s_ in range(single_index.shape[0]):
-            i = single_index[s_]
-            zn[i] = single_coef[s_] * zk[i] + q[i]
+        for p in range(n_p):
+            a = za[p]
+            b = zb[p]
+            na = c11[p] * a + c12[p] * b + qa[p]
+            nb = c21[p] * a + c22[p] * b + qb[p]
+            za[p] = na
+            zb[p] = nb
+        for q in range(n_s):
+            zs[q] = single_coef[q] * zs[q] + qs[q]
+        for p in range(n_p):
+            zn[pair_index[p]] = za[p]
+            zn[pair_index[p] + 1] = zb[p]
+        for q in range(n_s):
+            zn[single_index[q]] = zs[q]
 
 
 def advance_modal_numpy(
@@ -155,24 +190,35 @@ def advance_modal_numpy(
         z[k + 1] = d @ z[k] + p0 @ inputs[k] + p1 @ inputs[k + 1]
 
 
-def simulate_states_modal(
-    form: ModalForm, discrete: DiscreteModel, inputs: FloatArray, x0: FloatArray
-) -> FloatArray:
-    """State histories (B, nt, N) through the modal form; inputs (B, nt, m), x0 (B, N)."""
+def modal_histories(form: ModalForm, discrete: DiscreteModel, inputs: FloatArray, x0: FloatArray) -> FloatArray:
+    """Modal histories z (B, nt, N) with X = T z; inputs (B, nt, m), x0 (B, N)."""
     n_rec, nt, _ = inputs.shape
     n = form.T.shape[0]
-    states = np.empty((n_rec, nt, n))
+    z = np.empty((n_rec, nt, n))
 
-    def run(b0: int, b1: int) -> None:  # the compiled loop and BLAS release the GIL: records on threads
-        z = np.empty((nt, n))
+    def run(b0: int, b1: int) -> None:  # the compiled loop releases the GIL: records on threads
         for b in range(b0, b1):
             active = np.flatnonzero(np.any(inputs[b] != 0.0, axis=0))
             p0 = np.ascontiguousarray(form.T_inv @ discrete.G0[:, active])
             p1 = np.ascontiguousarray(form.T_inv @ discrete.G1[:, active])
             u = np.ascontiguousarray(inputs[b][:, active])
             z0 = form.T_inv @ x0[b]
-            advance_modal(form.pair_index, form.pair_coef, form.single_index, form.single_coef, p0, p1, u, z0, z)
-            np.matmul(z, form.T.T, out=states[b])
+            advance_modal(form.pair_index, form.pair_coef, form.single_index, form.single_coef, p0, p1, u, z0, z[b])
 
     run_parallel(run, n_rec)
+    return z
+
+
+def simulate_states_modal(
+    form: ModalForm, discrete: DiscreteModel, inputs: FloatArray, x0: FloatArray
+) -> FloatArray:
+    """State histories (B, nt, N) through the modal form; inputs (B, nt, m), x0 (B, N)."""
+    z = modal_histories(form, discrete, inputs, x0)
+    states = np.empty_like(z)
+
+    def run(b0: int, b1: int) -> None:  # BLAS releases the GIL
+        for b in range(b0, b1):
+            np.matmul(z[b], form.T.T, out=states[b])
+
+    run_parallel(run, z.shape[0])
     return states

@@ -6,10 +6,14 @@ neither imports the other's module for it.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import xarray as xr
+from xarray.backends import BackendArray
+from xarray.core import indexing
 
 from vfcc._validation import FloatArray, positive_float
 from vfcc.budget import check_memory
@@ -98,6 +102,140 @@ def _batch_inputs(
 UNCHECKED = "unchecked"
 
 
+@dataclass(frozen=True, eq=False)
+class OutputMaps:
+    """The derived outputs as linear maps: y = C X + D u + E F of the state X (6n), the exogenous loads
+    u = [a_g, p_w (n), p_b (2n)] and the device forces F (2n) held over the step.
+
+    Attributes
+    ----------
+    accel:
+        C of the absolute floor accelerations (n × 6n): the floor rows of A.
+    accel_loads:
+        D of the absolute floor accelerations (n × (1 + 3n)): the floor rows of [B_g, B_w, B_b] plus 1 in
+        the a_g column (absolute = relative + a_g; for the floors B_g = −1, so that entry is exactly 0).
+    accel_forces:
+        E of the absolute floor accelerations (n × 2n): the floor rows of B_f.
+    """
+
+    accel: FloatArray
+    accel_loads: FloatArray
+    accel_forces: FloatArray
+
+
+def output_maps(model: StructureModel, state_space: StateSpace) -> OutputMaps:
+    """The :class:`OutputMaps` of ``model`` (memoised on ``state_space``)."""
+    key = ("output maps", model.n)
+    cached = state_space._cache.get(key)
+    if cached is None:
+        n, n3 = model.n, model.n_dof
+        rows = slice(n3, n3 + n)
+        loads = np.hstack([state_space.B_g, state_space.B_w, state_space.B_b])[rows].copy()
+        loads[:, 0] += 1.0
+        cached = OutputMaps(
+            accel=np.ascontiguousarray(state_space.A[rows]),
+            accel_loads=loads,
+            accel_forces=np.ascontiguousarray(state_space.B_f[rows]),
+        )
+        state_space._cache[key] = cached
+    return cached  # type: ignore[return-value]
+
+
+def drift_ratios(floor_displacement: FloatArray, heights: FloatArray) -> FloatArray:
+    """Interstory drift ratios (x_s,i − x_s,i−1)/h_i (x_s,0 = 0: the ground) of (..., n) floor
+    displacements [m] and story heights h (n,) [m]."""
+    drift = np.empty_like(floor_displacement)
+    drift[..., 0] = floor_displacement[..., 0]
+    np.subtract(floor_displacement[..., 1:], floor_displacement[..., :-1], out=drift[..., 1:])
+    drift /= heights
+    return drift
+
+
+class ModalHistory(BackendArray):
+    """A (record, time, column) output history y = C z (+ D u) of modal histories z, computed when read.
+
+    Only the records, steps and columns that are read are computed (one matrix product); xarray caches a
+    variable once it is read whole (:class:`xarray.core.indexing.MemoryCachedArray`).
+    """
+
+    def __init__(
+        self, z: FloatArray, c_map: FloatArray, u: FloatArray | None = None, d_map: FloatArray | None = None
+    ) -> None:
+        self.z = z
+        self.c_map = np.ascontiguousarray(c_map)
+        self.u = u
+        self.d_map = d_map
+        self.shape = (z.shape[0], z.shape[1], c_map.shape[0])
+        self.dtype = np.dtype(np.float64)
+
+    def __getitem__(self, key: indexing.ExplicitIndexer) -> np.ndarray:
+        return indexing.explicit_indexing_adapter(key, self.shape, indexing.IndexingSupport.BASIC, self._get)
+
+    def _get(self, key: tuple[Any, ...]) -> np.ndarray:
+        b, t, c = key
+        y = np.matmul(self.z[b, t], self.c_map[c].T)
+        if self.u is not None and self.d_map is not None:
+            y += np.matmul(self.u[b, t], self.d_map[c].T)
+        return np.asarray(y)
+
+
+class DriftHistory(BackendArray):
+    """The drift ratios (:func:`drift_ratios`) of a lazy floor-displacement history, computed when read
+    from the whole floor displacements (which are then cached in their own variable)."""
+
+    def __init__(self, floor_displacement: indexing.MemoryCachedArray, heights: FloatArray) -> None:
+        self.floor_displacement = floor_displacement
+        self.heights = heights
+        self.shape = floor_displacement.shape
+        self.dtype = np.dtype(np.float64)
+
+    def __getitem__(self, key: indexing.ExplicitIndexer) -> np.ndarray:
+        return indexing.explicit_indexing_adapter(key, self.shape, indexing.IndexingSupport.BASIC, self._get)
+
+    def _get(self, key: tuple[Any, ...]) -> np.ndarray:
+        b, t, c = key
+        x_s = np.asarray(self.floor_displacement.get_duck_array())
+        return np.asarray(drift_ratios(x_s[b, t], self.heights)[..., c])
+
+
+def _lazy(array: BackendArray) -> indexing.MemoryCachedArray:
+    return indexing.MemoryCachedArray(indexing.LazilyIndexedArray(array))
+
+
+def modal_response_dataset(
+    model: StructureModel,
+    state_space: StateSpace,
+    transform: FloatArray,
+    z: FloatArray,
+    inputs: FloatArray,
+    dt: float,
+    *,
+    names: Sequence[str],
+    sources: Sequence[str],
+) -> xr.Dataset:
+    """The response Dataset of modal histories z (B, nt, 6n) with X = ``transform`` z: as
+    :func:`response_dataset`, with every (record, time, ...) variable computed from z when first read.
+
+    Non-finite histories raise :class:`~vfcc.errors.SimulationError` here, before any variable is read.
+    """
+    if not np.isfinite(np.sum(z)):
+        raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
+    n, n3 = model.n, model.n_dof
+    maps = output_maps(model, state_space)
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
+    u = np.ascontiguousarray(inputs[:, :, active]) if active.size else None
+    d_acc = np.ascontiguousarray(maps.accel_loads[:, active]) if active.size else None
+    x_s = _lazy(ModalHistory(z, transform[:n]))
+    histories = {
+        "floor_displacement": x_s,
+        "drift_ratio": _lazy(DriftHistory(x_s, np.asarray(model.building.story_heights, dtype=float))),
+        "floor_acceleration": _lazy(ModalHistory(z, maps.accel @ transform, u, d_acc)),
+        "cladding_displacement": _lazy(ModalHistory(z, transform[n:n3])),
+        "cladding_velocity": _lazy(ModalHistory(z, transform[n3 + n :])),
+    }
+    return _assemble(model, histories, inputs[:, :, 0], dt, names, sources)
+
+
 def response_dataset(
     model: StructureModel,
     state_space: StateSpace,
@@ -108,31 +246,58 @@ def response_dataset(
     names: Sequence[str],
     sources: Sequence[str],
     device_forces: FloatArray | None = None,
+    variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None = None,
 ) -> xr.Dataset:
     """Turn state histories (B, nt, 6n) and inputs (B, nt, 1+3n) into the response Dataset.
 
     ``device_forces`` (B, nt, 2n) [N], if given, are the forces held over each step; they enter the
-    floor accelerations through B_f. Reused by the nonlinear driver.
+    floor accelerations through B_f. Reused by the nonlinear driver, which passes its own ``variables``
+    (name → (dims, values)) to be put in the same Dataset. The floor accelerations are matrix products
+    with the :class:`OutputMaps` (only the load columns that act on the floors).
     """
-    n, nn, n3 = model.n, model.n_nodes, model.n_dof
-    n_rec, nt, _ = states.shape
-    x_s = states[:, :, :n]
-    x_c = states[:, :, n:n3]
-    v_c = states[:, :, n3 + n :]
-    rows = slice(n3, n3 + n)
-    b_exo = np.hstack([state_space.B_g, state_space.B_w, state_space.B_b])
-    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
-    rel_acc = states @ state_space.A[rows].T
-    if active.size:
-        rel_acc += inputs[:, :, active] @ b_exo[rows][:, active].T
-    if device_forces is not None:
-        rel_acc += device_forces @ state_space.B_f[rows].T
-    a_g = inputs[:, :, 0]
-    abs_acc = rel_acc + a_g[:, :, None]
-    x_below = np.concatenate([np.zeros((n_rec, nt, 1)), x_s[:, :, :-1]], axis=2)
-    drift = (x_s - x_below) / model.building.story_heights
+    n, n3 = model.n, model.n_dof
+    maps = output_maps(model, state_space)
     if not np.isfinite(np.sum(states)):  # one pass, no temporary: NaN and ±inf propagate
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
+    accel = np.matmul(states, maps.accel.T)
+    if device_forces is not None:
+        accel += device_forces @ maps.accel_forces.T
+    loads = maps.accel_loads[:, active]
+    for c in np.flatnonzero(np.any(loads != 0.0, axis=0)):  # for the floors the a_g column is exactly 0
+        accel += inputs[:, :, active[c], None] * loads[:, c]
+    histories = {
+        "floor_displacement": states[:, :, :n],
+        "drift_ratio": drift_ratios(states[:, :, :n], model.building.story_heights),
+        "floor_acceleration": accel,
+        "cladding_displacement": states[:, :, n:n3],
+        "cladding_velocity": states[:, :, n3 + n :],
+    }
+    return _assemble(model, histories, inputs[:, :, 0], dt, names, sources, variables)
+
+
+_HISTORY_DIMS = {
+    "floor_displacement": "floor",
+    "drift_ratio": "story",
+    "floor_acceleration": "floor",
+    "cladding_displacement": "node",
+    "cladding_velocity": "node",
+}
+
+
+def _assemble(
+    model: StructureModel,
+    histories: dict[str, Any],
+    a_g: FloatArray,
+    dt: float,
+    names: Sequence[str],
+    sources: Sequence[str],
+    variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None = None,
+) -> xr.Dataset:
+    """The response Dataset of (record, time, ...) ``histories``, the ground acceleration (B, nt) and
+    further ``variables`` (name → (dims, values))."""
+    n, nn = model.n, model.n_nodes
+    n_rec, nt = a_g.shape
     node_floor = np.empty(nn, dtype=int)
     node_floor[0::2] = np.arange(n)  # floor index 0 = ground
     node_floor[1::2] = np.arange(1, n + 1)
@@ -150,14 +315,11 @@ def response_dataset(
         "status": ("record", np.full(n_rec, UNCHECKED, dtype=object)),
         "status_reason": ("record", np.full(n_rec, "the validity checks have not run", dtype=object)),
     }
-    data = {
-        "floor_displacement": (("record", "time", "floor"), x_s),
-        "drift_ratio": (("record", "time", "story"), drift),
-        "floor_acceleration": (("record", "time", "floor"), abs_acc),
-        "cladding_displacement": (("record", "time", "node"), x_c),
-        "cladding_velocity": (("record", "time", "node"), v_c),
-        "ground_acceleration": (("record", "time"), a_g),
+    data: dict[str, Any] = {
+        name: (("record", "time", _HISTORY_DIMS[name]), values) for name, values in histories.items()
     }
+    data["ground_acceleration"] = (("record", "time"), a_g)
+    data.update(variables or {})
     ds = xr.Dataset(data, coords=coords)
     for name, var in ds.variables.items():
         if name in UNITS:

@@ -24,13 +24,26 @@ if TYPE_CHECKING:
 from . import _kernels
 from .discretize import DiscreteModel, discretize
 from .loads import Excitation
-from .modal import modal_form, simulate_states_modal
-from .response import UNITS, _batch_inputs, exogenous_inputs, response_dataset
+from .modal import modal_form, modal_histories, simulate_states_modal
+from .response import UNITS, _batch_inputs, exogenous_inputs, modal_response_dataset, response_dataset
 from .validity import checked
 
 __all__ = ["UNITS", "Method", "exogenous_inputs", "response_dataset", "simulate", "simulate_states"]
 
 Method = Literal["auto", "modal", "compiled", "numpy"]
+
+def _initial_states(initial_state: FloatArray | None, n_rec: int, n_states: int) -> FloatArray:
+    """X(0) per record (B, N): zeros, or ``initial_state`` (N,) / (B, N) checked and broadcast."""
+    x0 = np.zeros((n_rec, n_states))
+    if initial_state is not None:
+        x_init = as_float_array("initial_state", initial_state)
+        if x_init.shape not in ((n_states,), (n_rec, n_states)):
+            raise ShapeMismatchError(
+                "initial_state", f"shape {x_init.shape}", f"({n_states},) or ({n_rec}, {n_states})"
+            )
+        x0[:] = x_init
+    return x0
+
 
 def simulate_states(
     discrete: DiscreteModel,
@@ -50,14 +63,7 @@ def simulate_states(
         raise InvalidInputError("method", method, "'auto', 'modal', 'compiled' or 'numpy'")
     n_rec, nt, _ = inputs.shape
     n_states = discrete.Ad.shape[0]
-    x0 = np.zeros((n_rec, n_states))
-    if initial_state is not None:
-        x_init = as_float_array("initial_state", initial_state)
-        if x_init.shape not in ((n_states,), (n_rec, n_states)):
-            raise ShapeMismatchError(
-                "initial_state", f"shape {x_init.shape}", f"({n_states},) or ({n_rec}, {n_states})"
-            )
-        x0[:] = x_init
+    x0 = _initial_states(initial_state, n_rec, n_states)
     if method in ("auto", "modal") and a is not None:
         form = modal_form(a, discrete)
         if form is not None:
@@ -141,13 +147,17 @@ def simulate(
     state_space = model.state_space()
     active = np.any(inputs != 0.0, axis=(0, 1))
     discrete = discretize(state_space, dt, active_inputs=active, include_devices=False)
-    states = simulate_states(discrete, inputs, initial_state=initial_state, method=method, a=state_space.A)
     names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
     if len(set(names)) != len(names):
         names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
-    return response_dataset(
-        model, state_space, states, inputs, dt, names=names, sources=[exc.source for exc in batch]
-    )
+    sources = [exc.source for exc in batch]
+    form = modal_form(state_space.A, discrete) if method in ("auto", "modal") else None
+    if form is not None:  # the histories are computed from the modal coordinates when read
+        x0 = _initial_states(initial_state, inputs.shape[0], discrete.Ad.shape[0])
+        z = modal_histories(form, discrete, inputs, x0)
+        return modal_response_dataset(model, state_space, form.T, z, inputs, dt, names=names, sources=sources)
+    states = simulate_states(discrete, inputs, initial_state=initial_state, method=method, a=state_space.A)
+    return response_dataset(model, state_space, states, inputs, dt, names=names, sources=sources)
 
 
 # foundation: done
