@@ -9,6 +9,7 @@ well conditioned (otherwise the dense kernel is used).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -100,8 +101,12 @@ def _modal_form(a: FloatArray, discrete: DiscreteModel) -> ModalForm | None:
     )
 
 
+#: Steps per block of :func:`modal_outputs` (its block of z stays in L2 for the output product).
+OUTPUT_BLOCK = 256
+
+
 @njit(cache=True, nogil=True)
-def advance_modal(
+def _modal_core(
     pair_index: np.ndarray,
     pair_coef: FloatArray,
     single_index: np.ndarray,
@@ -110,19 +115,26 @@ def advance_modal(
     p1: FloatArray,
     inputs: FloatArray,
     z0: FloatArray,
-    z: FloatArray,
-) -> None:  # pragma: no cover
-    """Fill z (nt, N) with z_0 = z0 and z_{k+1} = D z_k + P0 u_k + P1 u_{k+1} (D block diagonal).
+    zbuf: FloatArray,
+    c_t: FloatArray,
+    out: FloatArray,
+) -> float:  # pragma: no cover
+    """z_0 = z0, z_{k+1} = D z_k + P0 u_k + P1 u_{k+1} (D block diagonal), written to row k mod L of
+    ``zbuf`` (L, N); when ``out`` has rows, each full block (and the last) is multiplied into
+    ``out[k0:k0+L] = zbuf @ c_t``. Returns the sum of every z (non-finite when any z is).
 
     ``p0``, ``p1`` (N, m) are the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of the m active inputs and
     ``inputs`` (nt, m) their samples. The recurrence runs on contiguous work vectors (first and second
     coordinate of each 2×2 block, then the 1×1 blocks) so that every step is a few vector operations;
-    each z_{k+1} is then scattered into the history. The arithmetic of every entry is the same as
+    each z_{k+1} is then scattered into ``zbuf``. The arithmetic of every entry is the same as
     :func:`advance_modal_numpy` with the sums in input order (no reassociation).
     """
     n_p = pair_index.shape[0]
     n_s = single_index.shape[0]
     m = inputs.shape[1]
+    nt = inputs.shape[0]
+    block = zbuf.shape[0]
+    emit = out.shape[0] > 0
     c11 = pair_coef[:, 0].copy()
     c12 = pair_coef[:, 1].copy()
     c21 = pair_coef[:, 2].copy()
@@ -145,8 +157,11 @@ def advance_modal(
         za[p], zb[p] = z0[pair_index[p]], z0[pair_index[p] + 1]
     for q in range(n_s):
         zs[q] = z0[single_index[q]]
-    z[0, :] = z0
-    for k in range(inputs.shape[0] - 1):
+    zbuf[0, :] = z0
+    total = 0.0
+    for i in range(z0.shape[0]):
+        total += z0[i]
+    for k in range(nt - 1):
         qa[:] = 0.0
         qb[:] = 0.0
         qs[:] = 0.0
@@ -158,7 +173,6 @@ def advance_modal(
                 qb[p] += p0b[c, p] * u0 + p1b[c, p] * u1
             for q in range(n_s):
                 qs[q] += p0s[c, q] * u0 + p1s[c, q] * u1
-        zn = z[k + 1]
         for p in range(n_p):
             a = za[p]
             b = zb[p]
@@ -166,13 +180,46 @@ def advance_modal(
             nb = c21[p] * a + c22[p] * b + qb[p]
             za[p] = na
             zb[p] = nb
+            total += na + nb
         for q in range(n_s):
             zs[q] = single_coef[q] * zs[q] + qs[q]
+            total += zs[q]
+        row = (k + 1) % block
+        if row == 0 and emit:  # the block [k + 1 − L, k + 1) is complete
+            out[k + 1 - block : k + 1] = np.dot(zbuf, c_t)
+        zn = zbuf[row]
         for p in range(n_p):
             zn[pair_index[p]] = za[p]
             zn[pair_index[p] + 1] = zb[p]
         for q in range(n_s):
             zn[single_index[q]] = zs[q]
+    if emit:
+        start = ((nt - 1) // block) * block
+        out[start:nt] = np.dot(zbuf[: nt - start], c_t)
+    return total
+
+
+@njit(cache=True, nogil=True)
+def advance_modal(
+    pair_index: np.ndarray,
+    pair_coef: FloatArray,
+    single_index: np.ndarray,
+    single_coef: FloatArray,
+    p0: FloatArray,
+    p1: FloatArray,
+    inputs: FloatArray,
+    z0: FloatArray,
+    z: FloatArray,
+) -> None:  # pragma: no cover
+    """Fill z (nt, N) with z_0 = z0 and z_{k+1} = D z_k + P0 u_k + P1 u_{k+1} (D block diagonal).
+
+    ``p0``, ``p1`` (N, m) are the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of the m active inputs and
+    ``inputs`` (nt, m) their samples (:func:`_modal_core` with the whole history as its buffer).
+    """
+    _modal_core(
+        pair_index, pair_coef, single_index, single_coef, p0, p1, inputs, z0, z,
+        np.empty((z.shape[1], 0)), np.empty((0, 0)),
+    )  # fmt: skip
 
 
 def advance_modal_numpy(
@@ -190,20 +237,92 @@ def advance_modal_numpy(
         z[k + 1] = d @ z[k] + p0 @ inputs[k] + p1 @ inputs[k + 1]
 
 
+@dataclass(frozen=True, eq=False)
+class ModalRun:
+    """Everything needed to (re)compute the modal histories of a batch, without storing them.
+
+    Attributes
+    ----------
+    form:
+        The modal form.
+    p0, p1:
+        Per record, the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of its nonzero inputs (N × m_b).
+    loads:
+        Per record, the samples of those inputs (nt × m_b).
+    z0:
+        Initial modal coordinates T⁻¹ X(0) per record (B × N).
+    """
+
+    form: ModalForm
+    p0: tuple[FloatArray, ...]
+    p1: tuple[FloatArray, ...]
+    loads: tuple[FloatArray, ...]
+    z0: FloatArray
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(records, steps)."""
+        return self.z0.shape[0], self.loads[0].shape[0]
+
+    def outputs(self, c_map: FloatArray, records: Sequence[int]) -> tuple[FloatArray, FloatArray]:
+        """Histories y = C X = (C T) z (len(records), nt, r) of ``c_map`` (r × N, on the physical state)
+        for the given records (in threads), and the sum of each record's z (non-finite if any z is).
+
+        The steps are recomputed block by block (:data:`OUTPUT_BLOCK`); only y is stored.
+        """
+        c_t = np.ascontiguousarray((c_map @ self.form.T).T)
+        nt = self.shape[1]
+        out = np.empty((len(records), nt, c_t.shape[1]))
+        totals = np.empty(len(records))
+        f = self.form
+
+        def run(i0: int, i1: int) -> None:
+            zbuf = np.empty((min(OUTPUT_BLOCK, nt), f.T.shape[0]))
+            for i in range(i0, i1):
+                b = records[i]
+                totals[i] = _modal_core(
+                    f.pair_index, f.pair_coef, f.single_index, f.single_coef,
+                    self.p0[b], self.p1[b], self.loads[b], self.z0[b], zbuf, c_t, out[i],
+                )  # fmt: skip
+
+        run_parallel(run, len(records))
+        return out, totals
+
+
+def modal_run(
+    form: ModalForm,
+    discrete: DiscreteModel,
+    inputs: FloatArray,
+    x0: FloatArray,
+    columns: np.ndarray | None = None,
+) -> ModalRun:
+    """The :class:`ModalRun` of inputs (B, nt, m) and x0 (B, N).
+
+    ``columns`` (m,): the columns of ``discrete``'s G0, G1 that the inputs are (default all, in order).
+    """
+    cols = np.arange(inputs.shape[2]) if columns is None else np.asarray(columns)
+    p0, p1, loads = [], [], []
+    for b in range(inputs.shape[0]):
+        active = np.flatnonzero(np.any(inputs[b] != 0.0, axis=0))
+        p0.append(np.ascontiguousarray(form.T_inv @ discrete.G0[:, cols[active]]))
+        p1.append(np.ascontiguousarray(form.T_inv @ discrete.G1[:, cols[active]]))
+        loads.append(np.ascontiguousarray(inputs[b][:, active]))
+    z0 = np.stack([form.T_inv @ x0[b] for b in range(x0.shape[0])])
+    return ModalRun(form, tuple(p0), tuple(p1), tuple(loads), z0)
+
+
 def modal_histories(form: ModalForm, discrete: DiscreteModel, inputs: FloatArray, x0: FloatArray) -> FloatArray:
     """Modal histories z (B, nt, N) with X = T z; inputs (B, nt, m), x0 (B, N)."""
-    n_rec, nt, _ = inputs.shape
-    n = form.T.shape[0]
-    z = np.empty((n_rec, nt, n))
+    run_ = modal_run(form, discrete, inputs, x0)
+    n_rec, nt = run_.shape
+    z = np.empty((n_rec, nt, form.T.shape[0]))
 
     def run(b0: int, b1: int) -> None:  # the compiled loop releases the GIL: records on threads
         for b in range(b0, b1):
-            active = np.flatnonzero(np.any(inputs[b] != 0.0, axis=0))
-            p0 = np.ascontiguousarray(form.T_inv @ discrete.G0[:, active])
-            p1 = np.ascontiguousarray(form.T_inv @ discrete.G1[:, active])
-            u = np.ascontiguousarray(inputs[b][:, active])
-            z0 = form.T_inv @ x0[b]
-            advance_modal(form.pair_index, form.pair_coef, form.single_index, form.single_coef, p0, p1, u, z0, z[b])
+            advance_modal(
+                form.pair_index, form.pair_coef, form.single_index, form.single_coef,
+                run_.p0[b], run_.p1[b], run_.loads[b], run_.z0[b], z[b],
+            )  # fmt: skip
 
     run_parallel(run, n_rec)
     return z

@@ -21,6 +21,7 @@ from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.structure.model import StateSpace, StructureModel
 
 from .loads import Excitation
+from .modal import ModalRun
 
 #: Units of the Dataset variables.
 UNITS = {
@@ -43,13 +44,12 @@ _DESCRIPTIONS = {
 }
 
 
-def exogenous_inputs(model: StructureModel, excitation: Excitation) -> FloatArray:
-    """Stack an excitation's loads as ``u = [a_g, p_w (n), p_b (2n)]`` per sample → (nt, 1 + 3n)."""
+def _load_blocks(model: StructureModel, excitation: Excitation) -> list[tuple[int, FloatArray]]:
+    """(first column in u = [a_g, p_w (n), p_b (2n)], samples (nt, k)) of each load of ``excitation``."""
     n, nn = model.n, model.n_nodes
-    nt = excitation.n_samples
-    u = np.zeros((nt, 1 + n + nn))
+    blocks: list[tuple[int, FloatArray]] = []
     if excitation.ground_acceleration is not None:
-        u[:, 0] = excitation.ground_acceleration
+        blocks.append((0, excitation.ground_acceleration[:, None]))
     if excitation.floor_loads is not None:
         if excitation.floor_loads.shape[1] != n:
             raise ShapeMismatchError(
@@ -57,7 +57,7 @@ def exogenous_inputs(model: StructureModel, excitation: Excitation) -> FloatArra
                 f"{excitation.floor_loads.shape[1]} columns",
                 f"one column per story ({n})",
             )
-        u[:, 1 : 1 + n] = excitation.floor_loads
+        blocks.append((1, excitation.floor_loads))
     if excitation.node_loads is not None:
         if excitation.node_loads.shape[1] != nn:
             raise ShapeMismatchError(
@@ -65,13 +65,20 @@ def exogenous_inputs(model: StructureModel, excitation: Excitation) -> FloatArra
                 f"{excitation.node_loads.shape[1]} columns",
                 f"one column per cladding node ({nn})",
             )
-        u[:, 1 + n :] = excitation.node_loads
+        blocks.append((1 + n, excitation.node_loads))
+    return blocks
+
+
+def exogenous_inputs(model: StructureModel, excitation: Excitation) -> FloatArray:
+    """Stack an excitation's loads as ``u = [a_g, p_w (n), p_b (2n)]`` per sample → (nt, 1 + 3n)."""
+    u = np.zeros((excitation.n_samples, 1 + model.n + model.n_nodes))
+    for c0, values in _load_blocks(model, excitation):
+        u[:, c0 : c0 + values.shape[1]] = values
     return u
 
 
-def _batch_inputs(
-    model: StructureModel, excitations: Sequence[Excitation], duration: float | None
-) -> tuple[float, FloatArray]:
+def _batch_steps(model: StructureModel, excitations: Sequence[Excitation], duration: float | None) -> tuple[float, int]:
+    """The common step dt [s] and the number of samples of a batch (checked, within the memory budget)."""
     if not excitations:
         raise InvalidInputError("excitations", [], "at least one Excitation")
     dts = {exc.dt for exc in excitations}
@@ -90,12 +97,42 @@ def _batch_inputs(
         if nt < 2:
             raise InvalidInputError("duration", duration, f">= one step ({dt} s)")
     check_memory("the time histories", 8.0 * len(excitations) * nt * (24 * model.n + 7), {"duration": (nt - 1) * dt})
+    return dt, nt
+
+
+def _batch_inputs(
+    model: StructureModel, excitations: Sequence[Excitation], duration: float | None
+) -> tuple[float, FloatArray]:
+    dt, nt = _batch_steps(model, excitations, duration)
     inputs = np.zeros((len(excitations), nt, 1 + 3 * model.n))
     for b, exc in enumerate(excitations):
         u = exogenous_inputs(model, exc)
         k = min(nt, u.shape[0])
         inputs[b, :k] = u[:k]
     return dt, inputs
+
+
+def batch_loads(
+    model: StructureModel, excitations: Sequence[Excitation], duration: float | None
+) -> tuple[float, np.ndarray, FloatArray]:
+    """dt [s], the columns of u = [a_g, p_w, p_b] that are not zero throughout the batch (m,), and
+    their samples (B, nt, m): the nonzero part of :func:`_batch_inputs`, without the zero columns."""
+    dt, nt = _batch_steps(model, excitations, duration)
+    per_record = [_load_blocks(model, exc) for exc in excitations]
+    nonzero = [
+        c0 + np.flatnonzero(np.any(values[:nt] != 0.0, axis=0)) for blocks in per_record for c0, values in blocks
+    ]
+    columns = np.unique(np.concatenate(nonzero)).astype(np.int64) if nonzero else np.zeros(0, dtype=np.int64)
+    position = {int(c): j for j, c in enumerate(columns)}
+    loads = np.zeros((len(excitations), nt, columns.size))
+    for b, blocks in enumerate(per_record):
+        for c0, values in blocks:
+            k = min(nt, values.shape[0])
+            for c in range(values.shape[1]):
+                j = position.get(c0 + c)
+                if j is not None:
+                    loads[b, :k, j] = values[:k, c]
+    return dt, columns, loads
 
 
 #: Status of a response Dataset before :mod:`vfcc.simulate.validity` has assessed it (never "ok").
@@ -152,20 +189,21 @@ def drift_ratios(floor_displacement: FloatArray, heights: FloatArray) -> FloatAr
 
 
 class ModalHistory(BackendArray):
-    """A (record, time, column) output history y = C z (+ D u) of modal histories z, computed when read.
+    """A (record, time, column) output history y = C X (+ D u) of a modal run, computed when read.
 
-    Only the records, steps and columns that are read are computed (one matrix product); xarray caches a
-    variable once it is read whole (:class:`xarray.core.indexing.MemoryCachedArray`).
+    Only the records and columns that are read are computed (the steps are recomputed from the modal
+    run, :meth:`vfcc.simulate.modal.ModalRun.outputs`); xarray caches a variable once it is read whole
+    (:class:`xarray.core.indexing.MemoryCachedArray`).
     """
 
     def __init__(
-        self, z: FloatArray, c_map: FloatArray, u: FloatArray | None = None, d_map: FloatArray | None = None
+        self, run: ModalRun, c_map: FloatArray, u: FloatArray | None = None, d_map: FloatArray | None = None
     ) -> None:
-        self.z = z
+        self.run = run
         self.c_map = np.ascontiguousarray(c_map)
         self.u = u
         self.d_map = d_map
-        self.shape = (z.shape[0], z.shape[1], c_map.shape[0])
+        self.shape = (*run.shape, c_map.shape[0])
         self.dtype = np.dtype(np.float64)
 
     def __getitem__(self, key: indexing.ExplicitIndexer) -> np.ndarray:
@@ -173,29 +211,15 @@ class ModalHistory(BackendArray):
 
     def _get(self, key: tuple[Any, ...]) -> np.ndarray:
         b, t, c = key
-        y = np.matmul(self.z[b, t], self.c_map[c].T)
+        records = np.atleast_1d(np.arange(self.shape[0])[b])
+        columns = np.atleast_1d(np.arange(self.shape[2])[c])
+        y, _ = self.run.outputs(self.c_map[columns], list(records))
         if self.u is not None and self.d_map is not None:
-            y += np.matmul(self.u[b, t], self.d_map[c].T)
-        return np.asarray(y)
-
-
-class DriftHistory(BackendArray):
-    """The drift ratios (:func:`drift_ratios`) of a lazy floor-displacement history, computed when read
-    from the whole floor displacements (which are then cached in their own variable)."""
-
-    def __init__(self, floor_displacement: indexing.MemoryCachedArray, heights: FloatArray) -> None:
-        self.floor_displacement = floor_displacement
-        self.heights = heights
-        self.shape = floor_displacement.shape
-        self.dtype = np.dtype(np.float64)
-
-    def __getitem__(self, key: indexing.ExplicitIndexer) -> np.ndarray:
-        return indexing.explicit_indexing_adapter(key, self.shape, indexing.IndexingSupport.BASIC, self._get)
-
-    def _get(self, key: tuple[Any, ...]) -> np.ndarray:
-        b, t, c = key
-        x_s = np.asarray(self.floor_displacement.get_duck_array())
-        return np.asarray(drift_ratios(x_s[b, t], self.heights)[..., c])
+            y += np.matmul(self.u[records], self.d_map[columns].T)
+        y = y[:, t]
+        if isinstance(c, int | np.integer):
+            y = y[..., 0]
+        return np.asarray(y[0] if isinstance(b, int | np.integer) else y)
 
 
 def _lazy(array: BackendArray) -> indexing.MemoryCachedArray:
@@ -205,35 +229,43 @@ def _lazy(array: BackendArray) -> indexing.MemoryCachedArray:
 def modal_response_dataset(
     model: StructureModel,
     state_space: StateSpace,
-    transform: FloatArray,
-    z: FloatArray,
-    inputs: FloatArray,
+    run: ModalRun,
+    loads: FloatArray,
+    columns: np.ndarray,
     dt: float,
     *,
     names: Sequence[str],
     sources: Sequence[str],
 ) -> xr.Dataset:
-    """The response Dataset of modal histories z (B, nt, 6n) with X = ``transform`` z: as
-    :func:`response_dataset`, with every (record, time, ...) variable computed from z when first read.
+    """The response Dataset of a modal run: as :func:`response_dataset`, with the floor displacements
+    computed now (the validity checks need the drift of every step) and every other (record, time, ...)
+    history computed from the modal run when first read.
 
-    Non-finite histories raise :class:`~vfcc.errors.SimulationError` here, before any variable is read.
+    ``loads`` (B, nt, m) are the samples of the load columns ``columns`` of u = [a_g, p_w, p_b].
+    Non-finite histories raise :class:`~vfcc.errors.SimulationError`.
     """
-    if not np.isfinite(np.sum(z)):
-        raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
     n, n3 = model.n, model.n_dof
+    n_rec, nt = run.shape
+    select = np.zeros((n, 6 * n))
+    select[np.arange(n), np.arange(n)] = 1.0
+    x_s, totals = run.outputs(select, range(n_rec))
+    if not np.isfinite(np.sum(totals)):
+        raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
     maps = output_maps(model, state_space)
-    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
-    u = np.ascontiguousarray(inputs[:, :, active]) if active.size else None
-    d_acc = np.ascontiguousarray(maps.accel_loads[:, active]) if active.size else None
-    x_s = _lazy(ModalHistory(z, transform[:n]))
+    d_acc = maps.accel_loads[:, columns]
+    acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
+    u = np.ascontiguousarray(loads[:, :, acting]) if acting.size else None
+    eye = np.eye(6 * n)
     histories = {
         "floor_displacement": x_s,
-        "drift_ratio": _lazy(DriftHistory(x_s, np.asarray(model.building.story_heights, dtype=float))),
-        "floor_acceleration": _lazy(ModalHistory(z, maps.accel @ transform, u, d_acc)),
-        "cladding_displacement": _lazy(ModalHistory(z, transform[n:n3])),
-        "cladding_velocity": _lazy(ModalHistory(z, transform[n3 + n :])),
+        "drift_ratio": drift_ratios(x_s, model.building.story_heights),
+        "floor_acceleration": _lazy(ModalHistory(run, maps.accel, u, d_acc[:, acting] if acting.size else None)),
+        "cladding_displacement": _lazy(ModalHistory(run, eye[n:n3])),
+        "cladding_velocity": _lazy(ModalHistory(run, eye[n3 + n :])),
     }
-    return _assemble(model, histories, inputs[:, :, 0], dt, names, sources)
+    where = np.flatnonzero(columns == 0)
+    a_g = loads[:, :, where[0]] if where.size else np.zeros((n_rec, nt))
+    return _assemble(model, histories, a_g, dt, names, sources)
 
 
 def response_dataset(

@@ -24,8 +24,9 @@ if TYPE_CHECKING:
 from . import _kernels
 from .discretize import DiscreteModel, discretize
 from .loads import Excitation
-from .modal import modal_form, modal_histories, simulate_states_modal
-from .response import UNITS, _batch_inputs, exogenous_inputs, modal_response_dataset, response_dataset
+from .modal import modal_form, modal_run, simulate_states_modal
+from .response import UNITS, batch_loads, exogenous_inputs, modal_response_dataset, response_dataset
+from .response import _batch_inputs as _batch_inputs  # the tests build batches with it
 from .validity import checked
 
 __all__ = ["UNITS", "Method", "exogenous_inputs", "response_dataset", "simulate", "simulate_states"]
@@ -143,20 +144,25 @@ def simulate(
         )
     if controller is not None:
         raise InvalidInputError("controller", controller.kind, "None unless devices are given")
-    dt, inputs = _batch_inputs(model, batch, duration)
+    if method not in ("auto", "modal", "compiled", "numpy"):
+        raise InvalidInputError("method", method, "'auto', 'modal', 'compiled' or 'numpy'")
+    dt, columns, loads = batch_loads(model, batch, duration)
     state_space = model.state_space()
-    active = np.any(inputs != 0.0, axis=(0, 1))
+    active = np.zeros(1 + 3 * model.n, dtype=bool)
+    active[columns] = True
     discrete = discretize(state_space, dt, active_inputs=active, include_devices=False)
     names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
     if len(set(names)) != len(names):
         names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
     sources = [exc.source for exc in batch]
+    x0 = _initial_states(initial_state, len(batch), discrete.Ad.shape[0])
     form = modal_form(state_space.A, discrete) if method in ("auto", "modal") else None
-    if form is not None:  # the histories are computed from the modal coordinates when read
-        x0 = _initial_states(initial_state, inputs.shape[0], discrete.Ad.shape[0])
-        z = modal_histories(form, discrete, inputs, x0)
-        return modal_response_dataset(model, state_space, form.T, z, inputs, dt, names=names, sources=sources)
-    states = simulate_states(discrete, inputs, initial_state=initial_state, method=method, a=state_space.A)
+    if form is not None:  # only the floor displacements are stored; the rest is computed when read
+        run = modal_run(form, discrete, loads, x0, columns)
+        return modal_response_dataset(model, state_space, run, loads, columns, dt, names=names, sources=sources)
+    inputs = np.zeros((len(batch), loads.shape[1], 1 + 3 * model.n))
+    inputs[:, :, columns] = loads
+    states = simulate_states(discrete, inputs, initial_state=x0, method=method, a=state_space.A)
     return response_dataset(model, state_space, states, inputs, dt, names=names, sources=sources)
 
 
