@@ -67,7 +67,7 @@ from . import _kernels
 from .discretize import DiscreteModel, discretize, foh_zoh_matrices
 from .loads import Excitation
 from .modal import ModalForm, modal_form
-from .response import _batch_inputs, response_dataset
+from .response import batch_loads, response_dataset
 
 _P = TypeVar("_P", bound=Hashable)
 
@@ -413,10 +413,15 @@ def _entries(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rows.astype(np.int64), cols.astype(np.int64), np.ascontiguousarray(matrix[rows, cols], dtype=np.float64)
 
 
-def _exogenous_map(model: StructureModel, inputs: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Active inputs u (B, nt, m) and the map e (3n, m) with f_ext = e u = −M E_g a_g + E_w p_w + E_b p_b."""
+def _exogenous_map(
+    model: StructureModel, inputs: FloatArray, columns: np.ndarray | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """Active inputs u (B, nt, m) and the map e (3n, m) with f_ext = e u = −M E_g a_g + E_w p_w + E_b p_b.
+
+    ``columns``: the input columns that are not zero throughout, when known (else found by a scan).
+    """
     e_exo = np.hstack([-(model.M @ model.E_g)[:, None], model.E_w, model.E_b])
-    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
+    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1))) if columns is None else columns
     return np.ascontiguousarray(inputs[:, :, active]), np.ascontiguousarray(e_exo[:, active])
 
 
@@ -426,12 +431,16 @@ def energy_histories(
     inputs: FloatArray,
     forces: FloatArray,
     dt: float,
+    columns: np.ndarray | None = None,
 ) -> dict[str, FloatArray]:
-    """Cumulative energy terms (B, nt) and per-node device work (B, nt, 2n) [J] (compiled)."""
+    """Cumulative energy terms (B, nt) and per-node device work (B, nt, 2n) [J] (compiled).
+
+    ``columns``: the input columns that are not zero throughout, when known (else found by a scan).
+    """
     n_rec, nt, _ = states.shape
     out = {name: np.empty((n_rec, nt)) for name in ("kinetic", "strain", "viscous", "input")}
     work = np.empty_like(forces)
-    u, e_exo = _exogenous_map(model, inputs)
+    u, e_exo = _exogenous_map(model, inputs, columns)
     dk.energy_kernel(
         np.ascontiguousarray(states), _entries(model.M), _entries(model.K), _entries(model.C), _entries(e_exo),
         u, np.ascontiguousarray(forces), model.n, dt,
@@ -522,9 +531,12 @@ def simulate_with_devices(
     ctrl = Controller.passive_on() if controller is None else controller
     if not isinstance(ctrl, Controller):
         raise InvalidInputError("controller", controller, "a vfcc.control.semiactive.Controller")
-    dt, inputs = _batch_inputs(model, list(batch), duration)
+    dt, columns, loads = batch_loads(model, list(batch), duration)
+    inputs = np.zeros((len(batch), loads.shape[1], 1 + 3 * model.n))
+    inputs[:, :, columns] = loads
     state_space = model.state_space()
-    active = np.any(inputs != 0.0, axis=(0, 1))
+    active = np.zeros(inputs.shape[2], dtype=bool)
+    active[columns] = True
     discrete = discretize(state_space, dt, active_inputs=active, include_devices=True)
     n_rec = inputs.shape[0]
     n_s = 6 * model.n
@@ -553,14 +565,17 @@ def simulate_with_devices(
         ds = response_dataset(
             model, state_space, states, inputs, dt,
             names=names, sources=[exc.source for exc in batch], device_forces=forces, variables=new_vars,
+            columns=columns,
         )  # fmt: skip
     except SimulationError:
         limit = bumper_time_step_limit(model, devices)
         hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
         raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt") from None
     if energy:  # after the finiteness check: the energies of a diverged run mean nothing
-        histories = energy_histories_numpy if method == "numpy" else energy_histories
-        energies = histories(model, states, inputs, forces, dt)
+        if method == "numpy":
+            energies = energy_histories_numpy(model, states, inputs, forces, dt)
+        else:
+            energies = energy_histories(model, states, inputs, forces, dt, columns)
         ds["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
         for name, values in energies.items():
             ds[name] = (("record", "time"), values)

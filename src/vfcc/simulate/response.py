@@ -12,11 +12,13 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from numba import njit
 from xarray.backends import BackendArray
 from xarray.core import indexing
 
 from vfcc._validation import FloatArray, positive_float
 from vfcc.budget import check_memory
+from vfcc.devices._kernels import FASTMATH
 from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.structure.model import StateSpace, StructureModel
 
@@ -188,22 +190,111 @@ def drift_ratios(floor_displacement: FloatArray, heights: FloatArray) -> FloatAr
     return drift
 
 
-class ModalHistory(BackendArray):
-    """A (record, time, column) output history y = C X (+ D u) of a modal run, computed when read.
+def _entries(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rows, columns, values) of the nonzero entries of ``matrix`` (int64, int64, float64)."""
+    rows, cols = np.nonzero(matrix)
+    return rows.astype(np.int64), cols.astype(np.int64), np.ascontiguousarray(matrix[rows, cols], dtype=np.float64)
 
-    Only the records and columns that are read are computed (the steps are recomputed from the modal
-    run, :meth:`vfcc.simulate.modal.ModalRun.outputs`); xarray caches a variable once it is read whole
-    (:class:`xarray.core.indexing.MemoryCachedArray`).
+
+#: Steps per block of :func:`_floor_accelerations` (the block's rows of the histories stay in L1).
+ACCEL_BLOCK = 32
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _add_entries(
+    source: FloatArray, entries: tuple[np.ndarray, np.ndarray, np.ndarray], b: int, t0: int, nb: int, acc: FloatArray
+) -> None:  # pragma: no cover - compiled
+    """acc[i, l] += w source[b, t0 + l, c] for every entry (i, c, w) and the nb steps of a block."""
+    rows, cols, vals = entries
+    for e in range(vals.shape[0]):
+        w, i, c = vals[e], rows[e], cols[e]
+        for ll in range(nb):
+            acc[i, ll] += w * source[b, t0 + ll, c]
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+def _floor_accelerations(
+    states: FloatArray,
+    state_map: tuple[np.ndarray, np.ndarray, np.ndarray],
+    forces: FloatArray,
+    force_map: tuple[np.ndarray, np.ndarray, np.ndarray],
+    loads: FloatArray,
+    load_map: tuple[np.ndarray, np.ndarray, np.ndarray],
+    accel: FloatArray,
+) -> float:  # pragma: no cover - compiled
+    """accel (B, nt, n) = C X + E F + D u over states (B, nt, 6n), forces (B, nt, 2n), loads (B, nt, m).
+
+    The maps are the nonzero entries (row, column, value) of the :class:`OutputMaps` matrices. Each
+    entry updates a block of :data:`ACCEL_BLOCK` steps at once (independent sums, no per-step chain).
+    Returns the sum of all states (non-finite when any state is), taken in the same pass.
+    """
+    blk = ACCEL_BLOCK
+    n = accel.shape[2]
+    acc = np.empty((n, blk))
+    total = 0.0
+    for b in range(states.shape[0]):
+        for t0 in range(0, states.shape[1], blk):
+            nb = min(blk, states.shape[1] - t0)
+            acc[:, :nb] = 0.0
+            _add_entries(states, state_map, b, t0, nb, acc)
+            _add_entries(forces, force_map, b, t0, nb, acc)
+            _add_entries(loads, load_map, b, t0, nb, acc)
+            for ll in range(nb):
+                x = states[b, t0 + ll]
+                for j in range(x.shape[0]):
+                    total += x[j]
+                for i in range(n):
+                    accel[b, t0 + ll, i] = acc[i, ll]
+    return total
+
+
+class ModalOutputs:
+    """The histories y = C X (+ D u) of one modal run that are computed when read (name → maps).
+
+    The first whole read of any of them computes all of them in one pass over the steps (one product
+    with the stacked maps); a partial read computes only the records and columns it reads.
     """
 
     def __init__(
-        self, run: ModalRun, c_map: FloatArray, u: FloatArray | None = None, d_map: FloatArray | None = None
+        self, run: ModalRun, maps: Mapping[str, tuple[FloatArray, FloatArray | None, FloatArray | None]]
     ) -> None:
         self.run = run
-        self.c_map = np.ascontiguousarray(c_map)
-        self.u = u
-        self.d_map = d_map
-        self.shape = (*run.shape, c_map.shape[0])
+        self.maps = {name: (np.ascontiguousarray(c), u, d) for name, (c, u, d) in maps.items()}
+        self._whole: dict[str, np.ndarray] | None = None
+
+    def whole(self, name: str) -> np.ndarray:
+        """The whole (B, nt, r) history ``name``."""
+        if self._whole is None:
+            names = list(self.maps)
+            stacked = np.vstack([self.maps[k][0] for k in names])
+            y, _ = self.run.outputs(stacked, range(self.run.shape[0]))
+            bounds = np.cumsum([0] + [self.maps[k][0].shape[0] for k in names])
+            self._whole = {}
+            for k, lo, hi in zip(names, bounds[:-1], bounds[1:], strict=True):
+                values = y[:, :, lo:hi]  # views of one array, as the physical path's are of the states
+                _, u, d = self.maps[k]
+                if u is not None and d is not None:
+                    values += np.matmul(u, d.T)
+                self._whole[k] = values
+        return self._whole[name]
+
+    def part(self, name: str, records: np.ndarray, columns: np.ndarray) -> np.ndarray:
+        """The history ``name`` of some records and columns only (len(records), nt, len(columns))."""
+        c_map, u, d = self.maps[name]
+        y, _ = self.run.outputs(c_map[columns], list(records))
+        if u is not None and d is not None:
+            y += np.matmul(u[records], d[columns].T)
+        return y
+
+
+class ModalHistory(BackendArray):
+    """One (record, time, column) history of :class:`ModalOutputs`, computed when read; xarray caches a
+    variable once it is read whole (:class:`xarray.core.indexing.MemoryCachedArray`)."""
+
+    def __init__(self, outputs: ModalOutputs, name: str) -> None:
+        self.outputs = outputs
+        self.name = name
+        self.shape = (*outputs.run.shape, outputs.maps[name][0].shape[0])
         self.dtype = np.dtype(np.float64)
 
     def __getitem__(self, key: indexing.ExplicitIndexer) -> np.ndarray:
@@ -213,10 +304,9 @@ class ModalHistory(BackendArray):
         b, t, c = key
         records = np.atleast_1d(np.arange(self.shape[0])[b])
         columns = np.atleast_1d(np.arange(self.shape[2])[c])
-        y, _ = self.run.outputs(self.c_map[columns], list(records))
-        if self.u is not None and self.d_map is not None:
-            y += np.matmul(self.u[records], self.d_map[columns].T)
-        y = y[:, t]
+        if (records.size == self.shape[0] and columns.size == self.shape[2]) or self.outputs._whole is not None:
+            return np.asarray(self.outputs.whole(self.name)[b, t, c])
+        y = self.outputs.part(self.name, records, columns)[:, t]
         if isinstance(c, int | np.integer):
             y = y[..., 0]
         return np.asarray(y[0] if isinstance(b, int | np.integer) else y)
@@ -256,13 +346,17 @@ def modal_response_dataset(
     acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
     u = np.ascontiguousarray(loads[:, :, acting]) if acting.size else None
     eye = np.eye(6 * n)
-    histories = {
-        "floor_displacement": x_s,
-        "drift_ratio": drift_ratios(x_s, model.building.story_heights),
-        "floor_acceleration": _lazy(ModalHistory(run, maps.accel, u, d_acc[:, acting] if acting.size else None)),
-        "cladding_displacement": _lazy(ModalHistory(run, eye[n:n3])),
-        "cladding_velocity": _lazy(ModalHistory(run, eye[n3 + n :])),
-    }
+    later = ModalOutputs(
+        run,
+        {
+            "floor_acceleration": (maps.accel, u, d_acc[:, acting] if acting.size else None),
+            "cladding_displacement": (eye[n:n3], None, None),
+            "cladding_velocity": (eye[n3 + n :], None, None),
+        },
+    )
+    drift = drift_ratios(x_s, model.building.story_heights)
+    histories: dict[str, Any] = {"floor_displacement": x_s, "drift_ratio": drift}
+    histories.update({name: _lazy(ModalHistory(later, name)) for name in later.maps})
     where = np.flatnonzero(columns == 0)
     a_g = loads[:, :, where[0]] if where.size else np.zeros((n_rec, nt))
     return _assemble(model, histories, a_g, dt, names, sources)
@@ -279,25 +373,32 @@ def response_dataset(
     sources: Sequence[str],
     device_forces: FloatArray | None = None,
     variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None = None,
+    columns: np.ndarray | None = None,
 ) -> xr.Dataset:
     """Turn state histories (B, nt, 6n) and inputs (B, nt, 1+3n) into the response Dataset.
 
     ``device_forces`` (B, nt, 2n) [N], if given, are the forces held over each step; they enter the
     floor accelerations through B_f. Reused by the nonlinear driver, which passes its own ``variables``
-    (name → (dims, values)) to be put in the same Dataset. The floor accelerations are matrix products
-    with the :class:`OutputMaps` (only the load columns that act on the floors).
+    (name → (dims, values)) to be put in the same Dataset, and the ``columns`` of the inputs that are
+    not zero throughout (default: found by a scan). The floor accelerations come from one compiled pass
+    with the sparse :class:`OutputMaps`, which also checks that every state is finite.
     """
     n, n3 = model.n, model.n_dof
+    n_rec, nt, _ = states.shape
     maps = output_maps(model, state_space)
-    if not np.isfinite(np.sum(states)):  # one pass, no temporary: NaN and ±inf propagate
+    if columns is None:
+        columns = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
+    d_acc = maps.accel_loads[:, columns]
+    acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
+    forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
+    force_map = maps.accel_forces if device_forces is not None else np.zeros((n, 0))
+    accel = np.empty((n_rec, nt, n))
+    total = _floor_accelerations(
+        np.ascontiguousarray(states), _entries(maps.accel), np.ascontiguousarray(forces), _entries(force_map),
+        np.ascontiguousarray(inputs[:, :, columns[acting]]), _entries(d_acc[:, acting]), accel,
+    )  # fmt: skip
+    if not np.isfinite(total):  # NaN and ±inf propagate through the sum
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
-    active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
-    accel = np.matmul(states, maps.accel.T)
-    if device_forces is not None:
-        accel += device_forces @ maps.accel_forces.T
-    loads = maps.accel_loads[:, active]
-    for c in np.flatnonzero(np.any(loads != 0.0, axis=0)):  # for the floors the a_g column is exactly 0
-        accel += inputs[:, :, active[c], None] * loads[:, c]
     histories = {
         "floor_displacement": states[:, :, :n],
         "drift_ratio": drift_ratios(states[:, :, :n], model.building.story_heights),
