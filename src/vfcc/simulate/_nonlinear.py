@@ -561,6 +561,13 @@ def simulate_with_devices(
         "command": (node_dims, commands),
         "bumper_indentation": (node_dims, indents),
     }
+    if energy:  # (non-finite states are caught by the response pass below; their energies are not used)
+        if method == "numpy":
+            energies = energy_histories_numpy(model, states, inputs, forces, dt)
+        else:
+            energies = energy_histories(model, states, inputs, forces, dt, columns)
+        new_vars["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
+        new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
     try:  # the response pass also checks that every state is finite
         ds = response_dataset(
             model, state_space, states, inputs, dt,
@@ -571,14 +578,6 @@ def simulate_with_devices(
         limit = bumper_time_step_limit(model, devices)
         hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
         raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt") from None
-    if energy:  # after the finiteness check: the energies of a diverged run mean nothing
-        if method == "numpy":
-            energies = energy_histories_numpy(model, states, inputs, forces, dt)
-        else:
-            energies = energy_histories(model, states, inputs, forces, dt, columns)
-        ds["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
-        for name, values in energies.items():
-            ds[name] = (("record", "time"), values)
     for name, (unit, text) in _DEVICE_UNITS.items():
         if name in ds:
             ds[name].attrs.update(units=unit, long_name=text)
