@@ -341,12 +341,43 @@ def friction_pass(
         force[j] = f if has[j] > 0.0 else 0.0
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+def contact_limits(bump: np.ndarray, has_bump: np.ndarray) -> np.ndarray:
+    """Rows (2, nc) of the displacements beyond which each node's bumper is in contact [m].
+
+    Row 0: +gap where the positive side has a bumper, else +inf; row 1: −gap where the negative side
+    has one, else −inf (the contact test of :func:`_bumper_core`, as contiguous rows for
+    :func:`bumper_pass`).
+    """
+    nc = has_bump.shape[0]
+    out = np.empty((2, nc))
+    on = np.asarray(has_bump, dtype=bool)
+    gap = bump[:, _GAP] if nc else np.zeros(0)
+    out[0] = np.where(on & (bump[:, _POS] > 0.0), gap, np.inf) if nc else out[0]
+    out[1] = np.where(on & (bump[:, _NEG] > 0.0), -gap, -np.inf) if nc else out[1]
+    return out
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
 def bumper_pass(
-    xc: np.ndarray, vc: np.ndarray, bump: np.ndarray, has_bump: np.ndarray, v_imp: np.ndarray,
-    force: np.ndarray, indent: np.ndarray,
+    xc: np.ndarray, vc: np.ndarray, bump: np.ndarray, has_bump: np.ndarray, limits: np.ndarray,
+    v_imp: np.ndarray, force: np.ndarray, indent: np.ndarray,
 ) -> None:  # fmt: skip
-    """Adds the rubber bumper forces of one step to ``force``; records the indentations (eqs. 1–2)."""
+    """Adds the rubber bumper forces of one step to ``force``; records the indentations (eqs. 1–2).
+
+    Most steps have no node in contact: one branch-free (vectorised) test over all nodes against
+    ``limits`` (:func:`contact_limits`) finds that, and then only the indentations and impact velocities
+    are reset (what :func:`_bumper_core` returns out of contact): the same results as the per-node pass.
+    """
+    upper = limits[0]
+    lower = limits[1]
+    contact = 0.0
+    for j in range(xc.shape[0]):
+        contact += 1.0 if (xc[j] > upper[j]) | (xc[j] < lower[j]) else 0.0
+    if contact == 0.0:
+        for j in range(xc.shape[0]):
+            indent[j] = 0.0
+            v_imp[j] = 0.0 if has_bump[j] else v_imp[j]
+        return
     for j in range(xc.shape[0]):
         if has_bump[j]:
             fb, xr, v_imp[j] = _bumper_core(xc[j], vc[j], v_imp[j], bump, j)

@@ -233,6 +233,7 @@ def nonlinear_kernel(
     decay: bool,
     bump: FloatArray,
     has_bump: np.ndarray,
+    limits: FloatArray,
     level0: FloatArray,
     dt: float,
     states: FloatArray,
@@ -311,7 +312,7 @@ def nonlinear_kernel(
             else:
                 dkn.controller_commands(kind, q, vc, nodes, ctrl_params, cstate, dt, commands[b, k])
             dkn.friction_pass(vc, commands[b, k], nodes, decay, dt, z, level, fk)
-            dkn.bumper_pass(xc, vc, bump, has_bump, v_imp, fk, indents[b, k])
+            dkn.bumper_pass(xc, vc, bump, has_bump, limits, v_imp, fk, indents[b, k])
             if k == nt - 1:
                 break
             for j in range(nc):

@@ -308,6 +308,7 @@ def simulate_devices_compiled(
     s0 = np.ascontiguousarray(x0 if form is None else x0 @ form.T_inv.T)
     nodes = dk.node_arrays(lugre, has_l, discrete.dt)
     decay = dk.separate_decay(lugre, has_l)
+    limits = dk.contact_limits(bump, has_b)
     level0 = _initial_levels(devices, controller)
     states = np.empty((n_rec, nt, n_s))
     forces = np.zeros((n_rec, nt, nc))
@@ -319,7 +320,7 @@ def simulate_devices_compiled(
             maps.step.arrays(), maps.layout, maps.read_index, maps.read.arrays(), ctrl.arrays(),
             u[b0:b1], s0[b0:b1], controller.code, params, cstate,
             est.phi, est.gamma, meas.arrays(), est.noise[b0:b1], 4 * n,
-            nodes, decay, bump, has_b, level0, discrete.dt,
+            nodes, decay, bump, has_b, limits, level0, discrete.dt,
             states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
         )  # fmt: skip
 
