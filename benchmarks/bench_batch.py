@@ -7,8 +7,11 @@ Run on demand (not a test)::
 The batch: the paper's sac20 LQR case under CHY093-N (60 s at dt = 5 ms; a seeded synthetic record when
 the records folder is absent) at ``batch`` scale factors from 0.5 to 2.0. The compiled loop releases
 the GIL and ``simulate`` shares the records of one call among threads (``VFCC_THREADS``, default: the
-CPUs this process may use). Timed in the same run, interleaved: the loop on 1 and on 2 threads
-(goal ≥ 1.8×), and the whole ``simulate`` call on 2 threads (goal ≤ 30 ms per simulation). On a shared
+CPUs this process may use); the records advance in lockstep groups of four (one matrix-matrix product
+per step, ``vfcc.simulate._kernels.nonlinear_kernel_lockstep``). Timed in the same run, interleaved: the
+loop on 1 and on 2 threads (goal ≥ 1.8×), the one-record-at-a-time loop on 1 thread (``lockstep=False``,
+the reference for what the groups gain), and the whole ``simulate`` call on 2 threads (goal ≤ 30 ms per
+simulation). On a shared
 machine the load average is recorded before and after. Writes ``results/bench_batch.json``.
 """
 
@@ -64,15 +67,22 @@ def main() -> None:
             t0 = time.perf_counter()
             simulate_devices_compiled(*loop, threads=threads)
             record.time(f"loop {threads} thread", time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        simulate_devices_compiled(*loop, threads=1, lockstep=False)
+        record.time("loop 1 thread, one record at a time", time.perf_counter() - t0)
         os.environ["VFCC_THREADS"] = "2"
         t0 = time.perf_counter()
         simulate(model, excitations, devices=setup.devices, controller=setup.controller, energy=False)
         record.time("simulate 2 threads energy=False", time.perf_counter() - t0)
     t1, t2 = record.best("loop 1 thread"), record.best("loop 2 thread")
     t_sim = record.best("simulate 2 threads energy=False")
+    t_single = record.best("loop 1 thread, one record at a time")
     record.ratio("loop 1 thread / 2 threads", t1 / t2, ">= 1.8")
+    record.ratio("loop 1 thread: one record at a time / lockstep groups", t_single / t1, "")
+    record.result("ms per simulation, loop on 2 threads", 1e3 * t2 / args.batch)
     record.result("ms per simulation, simulate on 2 threads", 1e3 * t_sim / args.batch)
     print(f"loop: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s: {t1 / t2:.2f}x (goal >= 1.8x)")
+    print(f"loop, 1 thread, one record at a time: {t_single:.2f} s ({t_single / t1:.2f}x the lockstep groups)")
     print(f"simulate (2 threads, energy=False): {t_sim:.2f} s = {1e3 * t_sim / args.batch:.1f} ms per simulation")
     record.write()
 

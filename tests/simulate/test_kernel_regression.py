@@ -120,3 +120,59 @@ def test_thread_count_reads_the_environment(monkeypatch: pytest.MonkeyPatch) -> 
     monkeypatch.setenv("VFCC_THREADS", "zero")
     with pytest.raises(InvalidInputError, match="VFCC_THREADS"):
         sk.thread_count()
+
+
+@pytest.mark.parametrize("case", ["on", "lqr", "bangbang", "mhf", "local", "un"])
+def test_lockstep_groups_equal_the_numpy_twin(case: str) -> None:
+    """Records advanced in lockstep groups (one matrix-matrix product per step) agree with the dense
+    numpy twin; five records make a full group and a padded one."""
+    setup = paper_case("sac9", case)
+    model = setup.model
+    recs = [_earthquake(s, duration=3.0) for s in (4, 5, 6, 7, 8)]
+    for i, rec in enumerate(recs):  # different amplitudes: some sliding, some contact, some quiet
+        recs[i] = Excitation(dt=rec.dt, ground_acceleration=(0.5 + 0.5 * i) * rec.ground_acceleration, name=rec.name)
+    dt, inputs = _batch_inputs(model, recs, None)
+    active = np.any(inputs != 0.0, axis=(0, 1))
+    disc = discretize(model.state_space(), dt, active_inputs=active, include_devices=True)
+    x0 = np.zeros((len(recs), 6 * model.n))
+    args = (model, disc, inputs, x0, setup.devices, setup.controller)
+    got = simulate_devices_compiled(*args, threads=1, lockstep=True)
+    ref = simulate_devices_numpy(*args)
+    for a, b in zip(got[:2], ref[:2], strict=True):  # states, device forces
+        for r in range(len(recs)):
+            peak = float(np.abs(b[r]).max())
+            assert abs(float(np.abs(a[r]).max()) - peak) <= 1e-6 * peak
+            assert float(np.abs(a[r] - b[r]).max()) <= 1e-6 * peak
+
+
+def test_lockstep_result_of_a_record_does_not_depend_on_the_batch_or_the_threads() -> None:
+    setup = paper_case("sac9", "lqr")
+    model = setup.model
+    recs = [_earthquake(s, duration=2.0) for s in (11, 12, 13, 14, 15, 16)]
+    dt, inputs = _batch_inputs(model, recs, None)
+    active = np.any(inputs != 0.0, axis=(0, 1))
+    disc = discretize(model.state_space(), dt, active_inputs=active, include_devices=True)
+    x0 = np.zeros((len(recs), 6 * model.n))
+    run = lambda inp, threads: simulate_devices_compiled(  # noqa: E731
+        model, disc, inp, x0[: inp.shape[0]], setup.devices, setup.controller, threads=threads, lockstep=True
+    )
+    one, two = run(inputs, 1), run(inputs, 2)
+    for a, b in zip(one, two, strict=True):
+        np.testing.assert_array_equal(a, b)
+    order = [5, 2, 0, 4, 1, 3]  # the same records in other groups and other columns
+    shuffled = run(inputs[order], 2)
+    for a, b in zip(one, shuffled, strict=True):
+        np.testing.assert_array_equal(a[order], b)
+
+
+def test_lockstep_is_refused_where_it_does_not_apply() -> None:
+    from vfcc.errors import InvalidInputError
+
+    setup = paper_case("sac9", "lqg")
+    model = setup.model
+    dt, inputs = _batch_inputs(model, [_earthquake(1, duration=0.5)] * 2, None)
+    active = np.any(inputs != 0.0, axis=(0, 1))
+    disc = discretize(model.state_space(), dt, active_inputs=active, include_devices=True)
+    x0 = np.zeros((2, 6 * model.n))
+    with pytest.raises(InvalidInputError, match="lockstep"):
+        simulate_devices_compiled(model, disc, inputs, x0, setup.devices, setup.controller, lockstep=True)

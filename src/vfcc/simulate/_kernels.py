@@ -341,6 +341,107 @@ def nonlinear_kernel(
                 w[state_pos[i]] = sn[i]
 
 
+#: Records advanced together by :func:`nonlinear_kernel_lockstep` (one matrix-matrix product per step).
+LOCKSTEP_GROUP = 4
+
+
+@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
+def nonlinear_kernel_lockstep(
+    step_full: FloatArray,
+    layout: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    read_index: np.ndarray,
+    ctrl_full: FloatArray,
+    u: FloatArray,
+    s0: FloatArray,
+    kind: int,
+    ctrl_params: FloatArray,
+    ctrl_state0: FloatArray,
+    nodes: FloatArray,
+    decay: bool,
+    bump: FloatArray,
+    has_bump: np.ndarray,
+    limits: FloatArray,
+    level0: FloatArray,
+    dt: float,
+    states: FloatArray,
+    forces: FloatArray,
+    commands: FloatArray,
+    indents: FloatArray,
+) -> None:  # pragma: no cover
+    """:func:`nonlinear_kernel` for groups of :data:`LOCKSTEP_GROUP` records advanced together.
+
+    The same step, the same device laws and controllers (all kinds but LQG), in physical coordinates;
+    per step the working vectors of a group are the columns of W (size × G) and the step is one
+    matrix-matrix product S_{k+1} = ``step_full`` W (BLAS dgemm: each coefficient is loaded once for the
+    group), the controller read-out one more (Q = ``ctrl_full`` S_k). ``step_full`` is the dense
+    [Φ | Γ_f | G0 | G1] with its columns at the working-vector positions of ``layout`` (nothing dropped),
+    ``ctrl_full`` the dense read-out (r × 6n, r = 0 without one). A short last group is padded with
+    zero columns, whose device passes are skipped. Each record's column is computed by the same
+    arithmetic wherever it sits in its group, so the result of a record does not depend on the batch
+    split among threads; it differs from the one-record loop only by the summation order (round-off).
+
+    Shapes as :func:`nonlinear_kernel`: u (B, nt, m), s0 (B, N); states (B, nt, N), the rest (B, nt, nc).
+    """
+    n_rec, nt, m = u.shape
+    n_s = s0.shape[1]
+    nc = forces.shape[2]
+    group = LOCKSTEP_GROUP
+    state_pos, force_pos, u0_pos, u1_pos = layout
+    n_q = ctrl_full.shape[0]
+    w = np.zeros((step_full.shape[1], group))
+    s = np.zeros((n_s, group))
+    q_all = np.zeros((max(n_q, 1), group))
+    y = np.empty(2 * nc)
+    q = np.zeros(max(n_q, nc))
+    z = np.empty((group, nc))
+    level = np.empty((group, nc))
+    v_imp = np.empty((group, nc))
+    cstate = np.empty((group, ctrl_state0.shape[0]))
+    xc = y[:nc]
+    vc = y[nc:]
+    for b0 in range(0, n_rec, group):
+        ng = min(group, n_rec - b0)
+        w[:] = 0.0
+        s[:] = 0.0
+        for g in range(ng):
+            z[g] = 0.0
+            v_imp[g] = 0.0
+            level[g] = level0
+            cstate[g] = ctrl_state0
+            for i in range(n_s):
+                s[i, g] = s0[b0 + g, i]
+                w[state_pos[i], g] = s0[b0 + g, i]
+            states[b0 + g, 0] = s0[b0 + g]
+        for k in range(nt):
+            if n_q > 0:
+                np.dot(ctrl_full, s, q_all)
+            for g in range(ng):
+                b = b0 + g
+                sk = states[b, k]
+                for j in range(2 * nc):
+                    y[j] = sk[read_index[j]]
+                for j in range(n_q):
+                    q[j] = q_all[j, g]
+                fk = forces[b, k]
+                dkn.controller_commands(kind, q, vc, nodes, ctrl_params, cstate[g], dt, commands[b, k])
+                dkn.friction_pass(vc, commands[b, k], nodes, decay, dt, z[g], level[g], fk)
+                dkn.bumper_pass(xc, vc, bump, has_bump, limits, v_imp[g], fk, indents[b, k])
+                if k < nt - 1:
+                    for j in range(nc):
+                        w[force_pos[j], g] = fk[j]
+                    for c in range(m):
+                        w[u0_pos[c], g] = u[b, k, c]
+                        w[u1_pos[c], g] = u[b, k + 1, c]
+            if k == nt - 1:
+                break
+            np.dot(step_full, w, s)
+            for g in range(ng):
+                sn = states[b0 + g, k + 1]
+                for i in range(n_s):
+                    sn[i] = s[i, g]
+                    w[state_pos[i], g] = s[i, g]
+
+
 # ---------------------------------------------------------------------------------------------------
 # Both cores in one call: the compiled loops release the GIL (nogil), so threads run records in parallel.
 

@@ -177,6 +177,7 @@ class _LoopMaps:
     :func:`vfcc.simulate._kernels.nonlinear_kernel`)."""
 
     step: _kernels.Segmented  # s_{k+1} = step · w_k
+    step_full: FloatArray  # the dense step over w (physical coordinates; lockstep groups), else empty
     layout: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # positions in w of s, F, u_k, u_{k+1}
     read_index: np.ndarray  # indices in s of [x_c; ẋ_c] (physical coordinates), else empty
     read: _kernels.Segmented  # [x_c; ẋ_c] = read · s (modal coordinates)
@@ -236,6 +237,7 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         read_index = np.concatenate([n + np.arange(nc), 4 * n + np.arange(nc)]).astype(np.int64)
         read = _kernels.segmented(np.zeros((0, n_s)))
         to_loop, state_scale = np.eye(n_s), scale[:n_s]
+        step_full = step_dense
     else:
         d = np.zeros((n_s, n_s))
         for p, i in enumerate(form.pair_index):
@@ -247,13 +249,14 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         read_index = np.zeros(0, dtype=np.int64)
         read = _kernels.segmented(select @ form.T, tolerance=0.0)
         to_loop, state_scale = form.T, np.ones(n_s)
+        step_full = np.zeros((0, size))
     layout = (
         np.ascontiguousarray(position[:n_s]),
         np.ascontiguousarray(position[n_s : n_s + nc]),
         np.ascontiguousarray(position[n_s + nc : n_s + nc + m]),
         np.ascontiguousarray(position[n_s + nc + m :]),
     )
-    out = _LoopMaps(step, layout, read_index, read, to_loop, state_scale, size)
+    out = _LoopMaps(step, step_full, layout, read_index, read, to_loop, state_scale, size)
     discrete._cache[key] = out
     return out
 
@@ -283,6 +286,7 @@ def simulate_devices_compiled(
     *,
     a: FloatArray | None = None,
     threads: int | None = None,
+    lockstep: bool | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """States (B, nt, 6n), device forces, commands and bumper indentations (B, nt, 2n), compiled.
 
@@ -292,6 +296,11 @@ def simulate_devices_compiled(
     physical coordinates (the default of :func:`simulate_with_devices`: no back-transformation of the
     whole history is needed, which makes it the faster choice). The records are shared among
     ``threads`` threads (default :func:`vfcc.simulate._kernels.thread_count`).
+
+    ``lockstep`` (default: when there are several records, physical coordinates and no LQG estimator)
+    advances the records in groups of :data:`vfcc.simulate._kernels.LOCKSTEP_GROUP` with one
+    matrix-matrix product per step (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`); the
+    groups are fixed by the record index, so the results do not depend on ``threads``.
     """
     _check(model, devices, controller)
     n, nc = model.n, model.n_nodes
@@ -314,6 +323,26 @@ def simulate_devices_compiled(
     forces = np.zeros((n_rec, nt, nc))
     commands = np.zeros((n_rec, nt, nc))
     indents = np.zeros((n_rec, nt, nc))
+
+    lqg = controller.code == dk.KIND_CLIPPED_LQG
+    if lockstep is None:
+        lockstep = n_rec > 1 and form is None and not lqg
+    if lockstep and (form is not None or lqg):
+        raise InvalidInputError("lockstep", lockstep, "False with modal coordinates or an LQG estimator")
+    if lockstep:
+        group = _kernels.LOCKSTEP_GROUP
+        q_full = np.ascontiguousarray(controller_arrays(controller, n_s)[0])
+
+        def run_groups(g0: int, g1: int) -> None:
+            b0, b1 = g0 * group, min(g1 * group, n_rec)
+            _kernels.nonlinear_kernel_lockstep(
+                maps.step_full, maps.layout, maps.read_index, q_full, u[b0:b1], s0[b0:b1], controller.code,
+                params, cstate, nodes, decay, bump, has_b, limits, level0, discrete.dt,
+                states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
+            )  # fmt: skip
+
+        _kernels.run_parallel(run_groups, -(-n_rec // group), threads)
+        return states, forces, commands, indents
 
     def run(b0: int, b1: int) -> None:
         _kernels.nonlinear_kernel(
