@@ -176,3 +176,37 @@ def test_lockstep_is_refused_where_it_does_not_apply() -> None:
     x0 = np.zeros((2, 6 * model.n))
     with pytest.raises(InvalidInputError, match="lockstep"):
         simulate_devices_compiled(model, disc, inputs, x0, setup.devices, setup.controller, lockstep=True)
+
+
+@pytest.mark.parametrize("case", ["on", "lqr", "mhf", "lqg"])
+@pytest.mark.parametrize("n_records", [1, 3])
+def test_a_run_continued_from_its_last_step_is_the_same_run(case: str, n_records: int) -> None:
+    """Time chunks: a run split at step n1, the second part started from the state at n1 and the device
+    state returned by the first part, equals the whole run bit for bit (per record and in lockstep)."""
+    from vfcc.simulate._kernels import device_state0
+    from vfcc.simulate._nonlinear import _Estimation, _initial_levels, controller_arrays
+
+    setup = paper_case("sac9", case)
+    model = setup.model
+    recs = [_earthquake(s, duration=2.0) for s in (21, 22, 23)][:n_records]
+    dt, inputs = _batch_inputs(model, recs, None)
+    active = np.any(inputs != 0.0, axis=(0, 1))
+    disc = discretize(model.state_space(), dt, active_inputs=active, include_devices=True)
+    x0 = np.zeros((n_records, 6 * model.n))
+    args = (model, disc, setup.devices, setup.controller)
+    noise = _Estimation(model, setup.controller, dt, active, inputs.shape[:2]).noise
+    whole = simulate_devices_compiled(model, disc, inputs, x0, *args[2:], threads=1)
+    n1 = inputs.shape[1] // 3
+    levels = _initial_levels(setup.devices, setup.controller)
+    carry = device_state0(n_records, levels, controller_arrays(setup.controller, 6 * model.n)[2])
+    parts = []
+    for k0, k1 in ((0, n1), (n1, inputs.shape[1] - 1)):
+        start = x0 if k0 == 0 else parts[-1][0][:, -1]
+        out = simulate_devices_compiled(
+            model, disc, np.ascontiguousarray(inputs[:, k0 : k1 + 1]), np.ascontiguousarray(start), *args[2:],
+            threads=1, device_state=carry, noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]),
+        )  # fmt: skip
+        parts.append(out)
+    for i in range(4):
+        joined = np.concatenate([parts[0][i][:, :-1], parts[1][i]], axis=1)
+        np.testing.assert_array_equal(joined, whole[i])

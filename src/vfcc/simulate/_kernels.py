@@ -212,6 +212,26 @@ def seg_matvec(matrix: SegArrays, x: FloatArray, out: FloatArray) -> None:  # pr
 
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _store_device_state(
+    z: FloatArray, level: FloatArray, v_imp: FloatArray, cstate: FloatArray, out: FloatArray
+) -> None:  # pragma: no cover
+    """out = [z | level | v_imp | cstate] (the layout of the loops' ``device_state``)."""
+    nc = z.shape[0]
+    out[:nc] = z
+    out[nc : 2 * nc] = level
+    out[2 * nc : 3 * nc] = v_imp
+    out[3 * nc :] = cstate
+
+
+def device_state0(n_rec: int, level0: FloatArray, ctrl_state0: FloatArray) -> FloatArray:
+    """The ``device_state`` (B, 3 nc + c) of records at rest: z = 0, the initial friction levels,
+    no impact, the controller's initial state."""
+    nc = level0.shape[0]
+    row = np.concatenate([np.zeros(nc), level0, np.zeros(nc), ctrl_state0])
+    return np.tile(row.astype(float), (n_rec, 1))
+
+
 @njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
 def nonlinear_kernel(
     step: SegArrays,
@@ -223,7 +243,7 @@ def nonlinear_kernel(
     s0: FloatArray,
     kind: int,
     ctrl_params: FloatArray,
-    ctrl_state0: FloatArray,
+    device_state: FloatArray,
     obs_phi: FloatArray,
     obs_gamma: FloatArray,
     meas: SegArrays,
@@ -234,7 +254,6 @@ def nonlinear_kernel(
     bump: FloatArray,
     has_bump: np.ndarray,
     limits: FloatArray,
-    level0: FloatArray,
     dt: float,
     states: FloatArray,
     forces: FloatArray,
@@ -258,6 +277,11 @@ def nonlinear_kernel(
     coordinates); after the forces, y_k = ``meas`` w_k (= C X_k + D F_k + E u_k) and the measured force
     get the noise ``noise[b, k]`` = [w_k (nc), v_k (ny)] and drive X̂_{k+1} = ``obs_phi`` X̂_k +
     ``obs_gamma`` [F_k + w_k; y_k + v_k] (the estimator discretised exactly, ZOH).
+
+    ``device_state`` (B, 3 nc + c) holds each record's device and controller state at the first step,
+    [z | friction level | impact velocity | controller state], and receives it as it is at the start of
+    the last step (before that step's device pass): a run continued from the last step with it and
+    s0 = the last state is the same run (:func:`device_state0`; time chunks).
 
     Shapes: u (B, nt, m), s0 (B, N); outputs states (B, nt, N), forces / commands / indents (B, nt, nc).
     """
@@ -283,15 +307,18 @@ def nonlinear_kernel(
     x_next = np.zeros(n_hat)
     v_hat = np.zeros(nc)
     for b in range(n_rec):
-        cstate = ctrl_state0.copy()
-        z[:] = 0.0
-        v_imp[:] = 0.0
-        level[:] = level0
+        dev = device_state[b]
+        z[:] = dev[:nc]
+        level[:] = dev[nc : 2 * nc]
+        v_imp[:] = dev[2 * nc : 3 * nc]
+        cstate = dev[3 * nc :].copy()
         w[:] = 0.0
         for i in range(n_s):
             w[state_pos[i]] = s0[b, i]
         states[b, 0] = s0[b]
         for k in range(nt):
+            if k == nt - 1:  # the state a continued run starts from
+                _store_device_state(z, level, v_imp, cstate, dev)
             sk = states[b, k]
             if gather:
                 for j in range(2 * nc):
@@ -355,13 +382,12 @@ def nonlinear_kernel_lockstep(
     s0: FloatArray,
     kind: int,
     ctrl_params: FloatArray,
-    ctrl_state0: FloatArray,
+    device_state: FloatArray,
     nodes: FloatArray,
     decay: bool,
     bump: FloatArray,
     has_bump: np.ndarray,
     limits: FloatArray,
-    level0: FloatArray,
     dt: float,
     states: FloatArray,
     forces: FloatArray,
@@ -380,7 +406,8 @@ def nonlinear_kernel_lockstep(
     arithmetic wherever it sits in its group, so the result of a record does not depend on the batch
     split among threads; it differs from the one-record loop only by the summation order (round-off).
 
-    Shapes as :func:`nonlinear_kernel`: u (B, nt, m), s0 (B, N); states (B, nt, N), the rest (B, nt, nc).
+    Shapes as :func:`nonlinear_kernel` (``device_state`` too): u (B, nt, m), s0 (B, N); states (B, nt, N),
+    the rest (B, nt, nc).
     """
     n_rec, nt, m = u.shape
     n_s = s0.shape[1]
@@ -396,7 +423,7 @@ def nonlinear_kernel_lockstep(
     z = np.empty((group, nc))
     level = np.empty((group, nc))
     v_imp = np.empty((group, nc))
-    cstate = np.empty((group, ctrl_state0.shape[0]))
+    cstate = np.empty((group, device_state.shape[1] - 3 * nc))
     xc = y[:nc]
     vc = y[nc:]
     for b0 in range(0, n_rec, group):
@@ -404,10 +431,11 @@ def nonlinear_kernel_lockstep(
         w[:] = 0.0
         s[:] = 0.0
         for g in range(ng):
-            z[g] = 0.0
-            v_imp[g] = 0.0
-            level[g] = level0
-            cstate[g] = ctrl_state0
+            dev = device_state[b0 + g]
+            z[g] = dev[:nc]
+            level[g] = dev[nc : 2 * nc]
+            v_imp[g] = dev[2 * nc : 3 * nc]
+            cstate[g] = dev[3 * nc :]
             for i in range(n_s):
                 s[i, g] = s0[b0 + g, i]
                 w[state_pos[i], g] = s0[b0 + g, i]
@@ -417,6 +445,8 @@ def nonlinear_kernel_lockstep(
                 np.dot(ctrl_full, s, q_all)
             for g in range(ng):
                 b = b0 + g
+                if k == nt - 1:
+                    _store_device_state(z[g], level[g], v_imp[g], cstate[g], device_state[b])
                 sk = states[b, k]
                 for j in range(2 * nc):
                     y[j] = sk[read_index[j]]

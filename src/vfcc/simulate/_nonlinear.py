@@ -287,6 +287,8 @@ def simulate_devices_compiled(
     a: FloatArray | None = None,
     threads: int | None = None,
     lockstep: bool | None = None,
+    device_state: FloatArray | None = None,
+    noise: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """States (B, nt, 6n), device forces, commands and bumper indentations (B, nt, 2n), compiled.
 
@@ -301,6 +303,12 @@ def simulate_devices_compiled(
     advances the records in groups of :data:`vfcc.simulate._kernels.LOCKSTEP_GROUP` with one
     matrix-matrix product per step (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`); the
     groups are fixed by the record index, so the results do not depend on ``threads``.
+
+    Continuing a run (time chunks): ``device_state`` (B, 3·2n + c, see
+    :func:`vfcc.simulate._kernels.nonlinear_kernel`; default: at rest) is read at the first step and
+    overwritten with the state at the start of the last step; with x0 = the last state it continues the
+    same run. ``noise`` (B, nt, 2n + ny) replaces the LQG noise of these steps (default: the seeded
+    noise from the first step).
     """
     _check(model, devices, controller)
     n, nc = model.n, model.n_nodes
@@ -313,12 +321,19 @@ def simulate_devices_compiled(
     maps = _loop_maps(discrete, active, form, n, nc)
     ctrl, params, cstate = _controller_maps(maps, controller, n_s)
     est = _Estimation(model, controller, discrete.dt, active, (n_rec, nt))
+    if noise is not None:
+        est.noise = noise
     meas = est.on_w(maps)
     s0 = np.ascontiguousarray(x0 if form is None else x0 @ form.T_inv.T)
     nodes = dk.node_arrays(lugre, has_l, discrete.dt)
     decay = dk.separate_decay(lugre, has_l)
     limits = dk.contact_limits(bump, has_b)
-    level0 = _initial_levels(devices, controller)
+    if device_state is None:
+        device_state = _kernels.device_state0(n_rec, _initial_levels(devices, controller), cstate)
+    elif device_state.shape != (n_rec, 3 * nc + cstate.size) or not device_state.flags.c_contiguous:
+        raise ShapeMismatchError(
+            "device_state", f"shape {device_state.shape}", f"C-contiguous ({n_rec}, {3 * nc + cstate.size})"
+        )
     states = np.empty((n_rec, nt, n_s))
     forces = np.zeros((n_rec, nt, nc))
     commands = np.zeros((n_rec, nt, nc))
@@ -337,7 +352,7 @@ def simulate_devices_compiled(
             b0, b1 = g0 * group, min(g1 * group, n_rec)
             _kernels.nonlinear_kernel_lockstep(
                 maps.step_full, maps.layout, maps.read_index, q_full, u[b0:b1], s0[b0:b1], controller.code,
-                params, cstate, nodes, decay, bump, has_b, limits, level0, discrete.dt,
+                params, device_state[b0:b1], nodes, decay, bump, has_b, limits, discrete.dt,
                 states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
             )  # fmt: skip
 
@@ -347,9 +362,9 @@ def simulate_devices_compiled(
     def run(b0: int, b1: int) -> None:
         _kernels.nonlinear_kernel(
             maps.step.arrays(), maps.layout, maps.read_index, maps.read.arrays(), ctrl.arrays(),
-            u[b0:b1], s0[b0:b1], controller.code, params, cstate,
+            u[b0:b1], s0[b0:b1], controller.code, params, device_state[b0:b1],
             est.phi, est.gamma, meas.arrays(), est.noise[b0:b1], 4 * n,
-            nodes, decay, bump, has_b, limits, level0, discrete.dt,
+            nodes, decay, bump, has_b, limits, discrete.dt,
             states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
         )  # fmt: skip
 
