@@ -66,6 +66,13 @@ def positive_float(name: str, value: Any, *, unit: str = "", allow_zero: bool = 
     return x
 
 
+def positive_int(name: str, value: Any, *, meaning: str = "") -> int:
+    """An integer ≥ 1 (bools and non-integral numbers are refused); ``meaning`` is added to the message."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InvalidInputError(name, value, f"an integer >= 1{f' ({meaning})' if meaning else ''}")
+    return int(value)
+
+
 def float_in_range(
     name: str,
     value: Any,

@@ -35,6 +35,29 @@ def _peak(da: xr.DataArray, over: tuple[str, ...]) -> xr.DataArray:
     return abs(da).max(dim=dims)
 
 
+def peak_name(variable: str) -> str:
+    """Name of the variable with the peak over every step of ``variable``: ``<variable>_peak``.
+
+    Datasets whose histories are kept only every k-th step (``simulate(..., keep_every=k)``) carry
+    these (record, story | floor | node); every peak below is taken from them when present.
+    """
+    return f"{variable}_peak"
+
+
+def _peak_in(ds: xr.Dataset, variable: str, over: tuple[str, ...]) -> xr.DataArray:
+    """max |variable| over the dimensions ``over``, over every step (from ``<variable>_peak`` if there)."""
+    name = peak_name(variable)
+    if "time" in over and name in ds:
+        return _peak(ds[name], tuple(d for d in over if d != "time"))
+    return _peak(_require(ds, variable), over)
+
+
+def _time_peaks(ds: xr.Dataset, variable: str) -> np.ndarray | None:
+    """(record, …) peaks over every step of ``variable`` from ``<variable>_peak``, else None."""
+    name = peak_name(variable)
+    return ds[name].transpose("record", ...).values if name in ds else None
+
+
 #: Peak quantities → the Dataset variable whose peak |value| they are: drift [-], absolute floor
 #: acceleration [m/s²], cladding displacement (l_c,max) [m], bumper indentation x_r [m], device force [N].
 PEAK_VARIABLES: dict[str, str] = {
@@ -66,6 +89,9 @@ def peak_values(ds: xr.Dataset) -> dict[str, np.ndarray]:
             out[name] = np.full(ds.sizes.get("record", 1), np.nan)
             continue
         x = ds[var].transpose("record", ...).values
+        kept = _time_peaks(ds, var)
+        if kept is not None:
+            x = kept
         out[name] = _abs_max(x, tuple(range(1, x.ndim)))
     return out
 
@@ -74,6 +100,10 @@ def peak_profile_values(ds: xr.Dataset) -> dict[str, np.ndarray]:
     """Peak |value| over time per story / floor / node (record, n) of :data:`PROFILE_VARIABLES`."""
     out: dict[str, np.ndarray] = {}
     for name, (var, dim) in PROFILE_VARIABLES.items():
+        kept = _time_peaks(ds, var)
+        if kept is not None:
+            out[name] = np.asarray(kept, dtype=float)
+            continue
         x = _require(ds, var).transpose("record", "time", dim).values
         out[name] = _abs_max(x, (1,))
     return out
@@ -81,25 +111,25 @@ def peak_profile_values(ds: xr.Dataset) -> dict[str, np.ndarray]:
 
 def peak_drift_ratio(ds: xr.Dataset) -> xr.DataArray:
     """max over stories and time of |interstory drift ratio| [-] per record."""
-    return _peak(_require(ds, "drift_ratio"), ("time", "story")).rename("drift_max")
+    return _peak_in(ds, "drift_ratio", ("time", "story")).rename("drift_max")
 
 
 def peak_floor_acceleration(ds: xr.Dataset) -> xr.DataArray:
     """max over floors and time of |absolute floor acceleration| [m/s²] per record."""
-    return _peak(_require(ds, "floor_acceleration"), ("time", "floor")).rename("accel_max")
+    return _peak_in(ds, "floor_acceleration", ("time", "floor")).rename("accel_max")
 
 
 def peak_cladding_displacement(ds: xr.Dataset) -> xr.DataArray:
     """max over nodes and time of |cladding displacement relative to its floor| [m] per record."""
-    return _peak(_require(ds, "cladding_displacement"), ("time", "node")).rename("cladding_max")
+    return _peak_in(ds, "cladding_displacement", ("time", "node")).rename("cladding_max")
 
 
 def peak_profiles(ds: xr.Dataset) -> xr.Dataset:
     """Peak response profiles (paper Figures 8–9): drift per story [-], acceleration per floor [m/s²]."""
     return xr.Dataset(
         {
-            "drift_max": _peak(_require(ds, "drift_ratio"), ("time",)),
-            "accel_max": _peak(_require(ds, "floor_acceleration"), ("time",)),
+            "drift_max": _peak_in(ds, "drift_ratio", ("time",)),
+            "accel_max": _peak_in(ds, "floor_acceleration", ("time",)),
         }
     )
 

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 import xarray as xr
 
-from vfcc._validation import FloatArray, as_float_array
+from vfcc._validation import FloatArray, as_float_array, positive_int
 from vfcc.errors import InvalidInputError, ShapeMismatchError
 from vfcc.structure.model import StructureModel
 
@@ -91,6 +91,7 @@ def simulate(
     devices: DeviceSet | None = None,
     controller: Controller | None = None,
     energy: bool = True,
+    keep_every: int = 1,
 ) -> xr.Dataset:
     """Time-history response of the structure–cladding model, linear or with devices.
 
@@ -120,6 +121,11 @@ def simulate(
     energy:
         With devices: also return the energy histories (``False`` saves their cost when only responses
         are needed).
+    keep_every:
+        With devices: keep every k-th step of the histories (default 1: all). The run is made in time
+        chunks (:func:`vfcc.simulate.chunks.simulate_decimated`), so memory stays bounded on long runs;
+        the peaks over every step are in ``<variable>_peak`` (record, story | floor | node), which
+        :mod:`vfcc.metrics` and the validity checks use.
 
     Returns
     -------
@@ -129,6 +135,17 @@ def simulate(
         ``cladding_velocity`` [m/s], ``ground_acceleration`` [m/s2].
     """
     batch = [excitations] if isinstance(excitations, Excitation) else list(excitations)
+    if positive_int("keep_every", keep_every, meaning="1 keeps every step") != 1:
+        from .chunks import simulate_decimated
+
+        if devices is None:
+            raise InvalidInputError("keep_every", keep_every, "1 without devices (linear runs keep every step)")
+        if method == "numpy":
+            raise InvalidInputError("method", method, "'auto', 'modal' or 'compiled' with keep_every > 1")
+        return simulate_decimated(
+            model, batch, devices=devices, controller=controller, keep_every=keep_every,
+            duration=duration, initial_state=initial_state, energy=energy,
+        )  # fmt: skip
     if devices is not None:
         from ._nonlinear import simulate_with_devices
 

@@ -46,7 +46,7 @@ import xarray as xr
 from numba import njit
 
 from vfcc.errors import InvalidResultError
-from vfcc.metrics import energy_balance, record_time_values
+from vfcc.metrics import energy_balance, peak_name, record_time_values
 
 if TYPE_CHECKING:
     from vfcc.devices.connectors import DeviceSet
@@ -131,7 +131,10 @@ def _abs_peaks(values: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
 
 
 def _peaks_of(ds: xr.Dataset, name: str) -> np.ndarray:
-    """(record, column) peaks |·| of the (record, time, column) variable ``name``."""
+    """(record, column) peaks |·| of the (record, time, column) variable ``name`` (over every step: from
+    ``<name>_peak`` when the histories are kept only every k-th step)."""
+    if peak_name(name) in ds:
+        return np.asarray(ds[peak_name(name)].transpose("record", ...).values, dtype=float)
     return _abs_peaks(np.ascontiguousarray(record_time_values(ds, name)))
 
 
