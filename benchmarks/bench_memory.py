@@ -1,0 +1,95 @@
+"""Benchmark: peak memory and time of one long nonlinear run, whole histories vs every k-th step kept.
+
+Run on demand (not a test)::
+
+    python benchmarks/bench_memory.py [--duration 600] [--keep 50]
+
+The case is the longest run of ``vfcc reproduce``: sac20 passive-on (40 LuGre connections, bumpers)
+under a 600-s load at the wind step dt = 2 ms (300 000 steps; here a seeded band-limited ground motion
+of the same length, since only the size of the work matters). Each variant runs in its own fresh
+process, which reports its peak resident memory (``resource.getrusage``, kB) and the wall time of the
+``simulate`` call after a short warm-up run (numba compilation excluded), in the same benchmark run:
+
+- ``keep_every = 1``: every step in the Dataset (today's default);
+- ``keep_every = k``: histories every k-th step (0.1 s for k = 50), peaks over every step
+  (``vfcc.simulate.chunks``).
+
+The peaks of the two runs are compared (they must be equal). Writes ``results/bench_memory.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _record import Record
+
+DT = 0.002
+
+_CHILD = r"""
+import json, resource, sys, time
+import numpy as np, scipy.signal
+from vfcc import metrics
+from vfcc.control.cases import paper_case
+from vfcc.simulate import Excitation, simulate
+
+duration, keep = float(sys.argv[1]), int(sys.argv[2])
+dt = {dt}
+setup = paper_case("sac20", "on")
+rng = np.random.default_rng(5)
+def motion(seconds):
+    t = np.arange(0.0, seconds, dt)
+    b, a = scipy.signal.butter(2, [0.1, 2.0], btype="band", fs=1 / dt)
+    x = scipy.signal.lfilter(b, a, rng.standard_normal(t.size))
+    return Excitation(dt=dt, ground_acceleration=1.5 * x / np.abs(x).max(), name="load")
+kw = dict(devices=setup.devices, controller=setup.controller, keep_every=keep)
+simulate(setup.model, motion(2.0), **kw)  # compile
+exc = motion(duration)
+t0 = time.perf_counter()
+ds = simulate(setup.model, exc, **kw)
+wall = time.perf_counter() - t0
+peaks = {{k: float(v[0]) for k, v in metrics.peak_values(ds).items()}}
+print(json.dumps({{"wall_s": wall, "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "samples": int(ds.sizes["time"]), "peaks": peaks, "status": str(ds.attrs["status"])}}))
+"""
+
+
+def _run(duration: float, keep: int) -> dict[str, object]:
+    code = _CHILD.format(dt=DT)
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    out = subprocess.run([sys.executable, "-c", code, str(duration), str(keep)], capture_output=True, text=True,
+                         env=env, check=True)  # fmt: skip
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--duration", type=float, default=600.0)
+    parser.add_argument("--keep", type=int, default=50)
+    args = parser.parse_args()
+    record = Record("bench_memory", f"sac20 ON, {args.duration:g} s at {DT} s: whole histories vs every k-th step")
+    runs = {}
+    for keep in (1, args.keep):
+        runs[keep] = _run(args.duration, keep)
+        record.time(f"simulate keep_every={keep}", float(runs[keep]["wall_s"]))  # type: ignore[arg-type]
+        record.result(f"keep_every={keep}", runs[keep])
+        print(f"keep_every={keep:3d}: {runs[keep]['wall_s']:.1f} s, peak RSS {runs[keep]['peak_rss_mb']:.0f} MB, "
+              f"{runs[keep]['samples']} samples, status {runs[keep]['status']}")  # fmt: skip
+    whole, kept = runs[1], runs[args.keep]
+    record.ratio("peak RSS whole / kept", float(whole["peak_rss_mb"]) / float(kept["peak_rss_mb"]), "")  # type: ignore[arg-type]
+    record.ratio("wall whole / kept", float(whole["wall_s"]) / float(kept["wall_s"]), "")  # type: ignore[arg-type]
+    gaps = {k: abs(kept["peaks"][k] - v) / abs(v) for k, v in whole["peaks"].items() if v == v and v != 0.0}  # type: ignore[index, union-attr]
+    record.result("max relative difference of the peaks", max(gaps.values()))
+    print(f"peaks equal within {max(gaps.values()):.1e} (relative)")
+    record.write()
+
+
+if __name__ == "__main__":
+    main()
