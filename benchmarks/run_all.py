@@ -25,6 +25,7 @@ BENCHMARKS: dict[str, list[str]] = {
     "bench_wind": [],
     "bench_sweep": ["--n", "100"],
     "bench_validity": [],
+    "bench_overhead": [],
 }
 
 
