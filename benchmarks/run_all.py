@@ -18,9 +18,11 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 BENCHMARKS: dict[str, list[str]] = {
+    "bench_ceiling": [],
     "bench_linear": [],
     "bench_nonlinear": [],
     "bench_batch": [],
+    "bench_memory": [],
     "bench_reproduce": [],
     "bench_wind": [],
     "bench_sweep": ["--n", "100"],

@@ -210,3 +210,23 @@ def test_a_run_continued_from_its_last_step_is_the_same_run(case: str, n_records
     for i in range(4):
         joined = np.concatenate([parts[0][i][:, :-1], parts[1][i]], axis=1)
         np.testing.assert_array_equal(joined, whole[i])
+
+
+def test_compact_load_columns_give_the_same_run() -> None:
+    from vfcc.errors import ShapeMismatchError
+
+    setup = paper_case("sac9", "lqr")
+    model = setup.model
+    recs = [_earthquake(s, duration=1.0) for s in (31, 32)]
+    dt, inputs = _batch_inputs(model, recs, None)
+    active = np.any(inputs != 0.0, axis=(0, 1))
+    disc = discretize(model.state_space(), dt, active_inputs=active, include_devices=True)
+    x0 = np.zeros((2, 6 * model.n))
+    args = (setup.devices, setup.controller)
+    full = simulate_devices_compiled(model, disc, inputs, x0, *args)
+    cols = np.flatnonzero(active)
+    compact = simulate_devices_compiled(model, disc, np.ascontiguousarray(inputs[:, :, cols]), x0, *args, columns=cols)
+    for a, b in zip(full, compact, strict=True):
+        np.testing.assert_array_equal(a, b)
+    with pytest.raises(ShapeMismatchError, match="columns"):
+        simulate_devices_compiled(model, disc, inputs[:, :, :1], x0, *args, columns=np.array([3, 1]))

@@ -289,6 +289,7 @@ def simulate_devices_compiled(
     lockstep: bool | None = None,
     device_state: FloatArray | None = None,
     noise: FloatArray | None = None,
+    columns: np.ndarray | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """States (B, nt, 6n), device forces, commands and bumper indentations (B, nt, 2n), compiled.
 
@@ -309,14 +310,26 @@ def simulate_devices_compiled(
     overwritten with the state at the start of the last step; with x0 = the last state it continues the
     same run. ``noise`` (B, nt, 2n + ny) replaces the LQG noise of these steps (default: the seeded
     noise from the first step).
+
+    ``columns`` (increasing indices into u = [a_g, p_w, p_b], as :func:`vfcc.simulate.response.batch_loads`
+    gives them) says that ``inputs`` (B, nt, m) holds only those columns (no scan, no copy).
     """
     _check(model, devices, controller)
     n, nc = model.n, model.n_nodes
     n_s = 6 * n
     n_rec, nt, _ = inputs.shape
     lugre, has_l, bump, has_b = devices.tables()
-    active = np.any(inputs != 0.0, axis=(0, 1))
-    u = np.ascontiguousarray(inputs[:, :, active])
+    if columns is None:
+        active = np.any(inputs != 0.0, axis=(0, 1))
+        u = np.ascontiguousarray(inputs[:, :, active])
+    else:
+        cols = np.asarray(columns, dtype=np.int64)
+        if cols.shape != (inputs.shape[2],) or np.any(np.diff(cols) <= 0) or (cols.size and cols[-1] > 3 * n):
+            valid = f"{inputs.shape[2]} increasing indices < {3 * n + 1}"
+            raise ShapeMismatchError("columns", f"{cols.tolist()}", valid)
+        active = np.zeros(1 + 3 * n, dtype=bool)
+        active[cols] = True
+        u = np.ascontiguousarray(inputs)
     form = modal_form(a, discrete) if a is not None else None
     maps = _loop_maps(discrete, active, form, n, nc)
     ctrl, params, cstate = _controller_maps(maps, controller, n_s)
