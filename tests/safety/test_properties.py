@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -44,6 +44,10 @@ _DT = st.one_of(st.sampled_from(["0.0100", ".005", "1E-9", "1E-300", "0", "-0.01
 @PROPS
 @given(series=_SERIES, dt=_DT, npts_delta=st.integers(-2, 2), tokens=st.lists(_TOKEN, min_size=2, max_size=25),
        per_line=st.integers(1, 6), reversed_header=st.booleans())  # fmt: skip
+@example(series="ACCELERATION TIME SERIES IN UNITS OF G", dt="1_0", npts_delta=0, tokens=[".0E+00", ".0E+00"],
+         per_line=1, reversed_header=False)  # found by hypothesis: DT= 1_0 was read as 1 s  # fmt: skip
+@example(series="ACCELERATION TIME SERIES IN UNITS OF G", dt="1_0", npts_delta=0, tokens=[".0E+00", ".0E+00"],
+         per_line=1, reversed_header=True)  # fmt: skip
 def test_at2_texts_read_to_valid_values_or_a_record_format_error(
     series: str, dt: str, npts_delta: int, tokens: list[str], per_line: int, reversed_header: bool
 ) -> None:

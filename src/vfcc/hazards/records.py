@@ -118,9 +118,12 @@ class GroundMotion:
 
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[EeDd][-+]?\d+)?"
-_NGA_HEADER = re.compile(rf"NPTS\s*=\s*(\d+)\s*,?\s*DT\s*=\s*({_NUMBER})", re.IGNORECASE)
-_NGA_HEADER_REVERSED = re.compile(rf"DT\s*=\s*({_NUMBER})\s*(?:SEC)?\s*,?\s*NPTS\s*=\s*(\d+)", re.IGNORECASE)
-_LEGACY_HEADER = re.compile(rf"^\s*(\d+)\s+({_NUMBER})\s+NPTS\s*,?\s*DT", re.IGNORECASE)
+_END = r"(?![\w.])"  # a header number ends at a delimiter: "1_0" or "0.01x" are not read as 1 or 0.01
+_NGA_HEADER = re.compile(rf"NPTS\s*=\s*(\d+){_END}\s*,?\s*DT\s*=\s*({_NUMBER}){_END}", re.IGNORECASE)
+_NGA_HEADER_REVERSED = re.compile(
+    rf"DT\s*=\s*({_NUMBER}){_END}\s*(?:SEC)?\s*,?\s*NPTS\s*=\s*(\d+){_END}", re.IGNORECASE
+)
+_LEGACY_HEADER = re.compile(rf"^\s*(\d+){_END}\s+({_NUMBER}){_END}\s+NPTS\s*,?\s*DT", re.IGNORECASE)
 _TOKEN = re.compile(_NUMBER)
 _UNITS = {
     "G": G,
