@@ -1,25 +1,34 @@
-"""Benchmark: ``vfcc reproduce`` end to end (wall time, peak memory, output size) and where its time goes.
+"""Benchmark: ``vfcc reproduce`` end to end (wall, CPU, peak memory, output size) and where its time goes.
 
 Run on demand (not a test)::
 
-    python benchmarks/bench_reproduce.py [--records DIR] [--workers 2] [--no-profile]
+    python benchmarks/bench_reproduce.py [--records DIR | --records none] [--workers 2]
+                                         [--reference-src OLD/src] [--repeats 1] [--no-profile]
 
-1. ``python -m vfcc reproduce --out TMP --records DIR --workers W`` as a subprocess: wall time, peak
-   resident memory of the whole process tree (sampled every 50 ms with psutil) and the bytes written
-   (goals: ≤ 25 s on 2 cores, ≤ 1 GB, ≤ 60 MB).
-2. The same study in-process on one worker under cProfile: the time per stage (compiled stepping
+1. ``python -m vfcc reproduce --out TMP --records DIR --workers W`` as a subprocess: wall time, CPU time
+   of the whole process tree (getrusage of the waited children), peak resident memory of the tree
+   (sampled every 50 ms with psutil) and the bytes written (goals: ≤ 25 s on 2 cores, ≤ 1 GB, ≤ 60 MB).
+2. With ``--reference-src`` (the ``src`` folder of another checkout, e.g. ``git worktree add /tmp/ref
+   <commit>``), the same command on that code, interleaved with this one (``--repeats`` pairs): the
+   ratios reference / this of wall, CPU, memory and output in one run, and the report's tables
+   compared — every ``tables/*.md`` (the printed cells) identical, every ``tables/*.csv`` number within
+   a relative 1e-9 (the full-precision CSVs differ in round-off only: ~1e-15 in a peak, more in a
+   difference of two close numbers such as a relative difference near zero).
+3. The same study in-process on one worker under cProfile: the time per stage (compiled stepping
    loops, discretisation and modal forms, Dataset assembly, ground-motion suites, wind fields, design,
    report), as the profile table of ``benchmarks/README.md``.
 
-Writes ``results/bench_reproduce.json``.
+Writes ``results/bench_reproduce.json`` (``results/bench_reproduce_synthetic.json`` with ``--records none``).
 """
 
 from __future__ import annotations
 
 import argparse
 import cProfile
+import math
 import os
 import pstats
+import resource
 import subprocess
 import sys
 import tempfile
@@ -31,46 +40,88 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _record import DEFAULT_RECORDS, Record
 
+SRC = Path(__file__).resolve().parents[1] / "src"
+
 #: profile stages: (label, substrings of "file:function" whose own time counts for the stage)
 STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("compiled stepping loops", ("nonlinear_kernel", "advance_modal", "advance_linear")),
     ("energy histories", ("energy_kernel",)),
     ("discretisation, modal forms, loop maps", ("expm", "discretize", "modal.py", "_loop_maps", "Segmented", "eig")),
-    ("Dataset assembly, decimation", ("_results.py", "xarray", "pandas", "_decimate")),
+    ("response Dataset assembly", ("response.py",)),
+    ("peaks, validity, decimation", ("metrics.py", "validity.py", "case_runner.py", "netcdf.py:decimate")),
+    ("LQR gains", ("control/lqr", "solve_continuous_are", "solve_discrete_are", "_decomp_qz", "ordqz")),
     ("ground-motion suites, spectra", ("hazards/suite", "hazards/seismic", "spectra", "records.py", "sdof")),
     ("wind fields", ("hazards/wind",)),
     ("design", ("vfcc/design/",)),
-    ("report, figures, files", ("report", "matplotlib", "netCDF4", "figures", "plot")),
-    ("LQR gains", ("control/lqr", "solve_continuous_are", "solve_discrete_are")),
+    ("netCDF histories", ("netCDF4", "backends", "h5netcdf")),
+    ("report, figures, files", ("report", "matplotlib", "figures", "plot", "PIL", "ImagingEncoder", "ft2font")),
+    ("xarray, pandas", ("xarray", "pandas")),
 )
 
 
-def measure_cli(records: Path | None, workers: int) -> dict[str, float]:
-    """Wall time [s], peak tree RSS [bytes] and output bytes of one ``vfcc reproduce`` subprocess."""
+def measure_cli(src: Path, records: Path | None, workers: int, out: Path) -> dict[str, float]:
+    """Wall [s], CPU of the process tree [s], peak tree RSS [bytes] and output bytes of one ``vfcc reproduce``."""
     import psutil
 
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "out"
-        cmd = [sys.executable, "-m", "vfcc", "reproduce", "--out", str(out), "--workers", str(workers)]
-        if records is not None:
-            cmd += ["--records", str(records)]
-        env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
-        t0 = time.perf_counter()
-        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        root = psutil.Process(proc.pid)
-        peak = 0
-        while proc.poll() is None:
-            try:
-                tree = [root, *root.children(recursive=True)]
-                peak = max(peak, sum(p.memory_info().rss for p in tree if p.is_running()))
-            except psutil.Error:
-                pass
-            time.sleep(0.05)
-        wall = time.perf_counter() - t0
-        if proc.returncode != 0:
-            raise RuntimeError(f"vfcc reproduce failed: {proc.stderr.read().decode() if proc.stderr else ''}")
-        size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
-    return {"wall": wall, "peak_rss": float(peak), "output_bytes": float(size)}
+    cmd = [sys.executable, "-m", "vfcc", "reproduce", "--out", str(out), "--workers", str(workers)]
+    if records is not None:
+        cmd += ["--records", str(records)]
+    env = dict(os.environ, PYTHONPATH=str(src))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    root = psutil.Process(proc.pid)
+    peak = 0
+    while proc.poll() is None:
+        try:
+            tree = [root, *root.children(recursive=True)]
+            peak = max(peak, sum(p.memory_info().rss for p in tree if p.is_running()))
+        except psutil.Error:
+            pass
+        time.sleep(0.05)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise RuntimeError(f"vfcc reproduce failed: {proc.stderr.read().decode() if proc.stderr else ''}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
+    return {"wall": wall, "cpu": cpu, "peak_rss": float(peak), "output_bytes": float(size)}
+
+
+def compare_tables(reference: Path, new: Path) -> dict[str, object]:
+    """The report tables of two runs: names of ``*.md`` that differ, the largest relative difference of
+    the CSV numbers, and the CSVs whose shape, columns or text cells differ."""
+    import numpy as np
+    import pandas as pd
+
+    def differs(p: Path) -> bool:
+        q = new / "tables" / p.name
+        return not q.is_file() or q.read_text() != p.read_text()
+
+    md_diff = [p.name for p in sorted((reference / "tables").glob("*.md")) if differs(p)]
+    worst, csv_diff = 0.0, []
+    for p in sorted((reference / "tables").glob("*.csv")):
+        q = new / "tables" / p.name
+        a = pd.read_csv(p)
+        b = pd.read_csv(q) if q.is_file() else None
+        if b is None or a.shape != b.shape or list(a.columns) != list(b.columns):
+            csv_diff.append(p.name)
+            continue
+        for col in a.columns:
+            x, y = a[col], b[col]
+            if pd.api.types.is_numeric_dtype(x) and pd.api.types.is_numeric_dtype(y):
+                xv, yv = x.to_numpy(float), y.to_numpy(float)
+                same_nan = np.isnan(xv) == np.isnan(yv)
+                finite = ~np.isnan(xv) & ~np.isnan(yv)
+                scale = np.maximum(np.abs(xv[finite]), 1e-300)
+                rel = float(np.max(np.abs(xv[finite] - yv[finite]) / scale)) if finite.any() else 0.0
+                worst = max(worst, rel)
+                if not same_nan.all():
+                    csv_diff.append(f"{p.name}:{col}")
+            elif not x.fillna("").astype(str).equals(y.fillna("").astype(str)):
+                csv_diff.append(f"{p.name}:{col}")
+    return {"md_files_differing": md_diff, "csv_max_rel_diff": worst, "csv_cells_differing": csv_diff,
+            "identical_to_printed_digits": not md_diff and not csv_diff and worst <= 1e-9}  # fmt: skip
 
 
 def profile_study(records: Path | None) -> list[tuple[str, float]]:
@@ -99,24 +150,49 @@ def profile_study(records: Path | None) -> list[tuple[str, float]]:
     return [*rows, ("other (Python glue, numpy, scipy)", other)]
 
 
+def _line(label: str, m: dict[str, float]) -> str:
+    return (f"{label}: {m['wall']:.1f} s wall, {m['cpu']:.1f} s CPU (tree), peak RSS {m['peak_rss'] / 1e6:.0f} MB, "
+            f"output {m['output_bytes'] / 1e6:.1f} MB")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--records", type=Path, default=DEFAULT_RECORDS)
+    parser.add_argument("--records", default=str(DEFAULT_RECORDS), help="record folder, or 'none' (synthetic)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--reference-src", type=Path, default=None, help="src/ of the code to compare with")
+    parser.add_argument("--repeats", type=int, default=1, help="interleaved (reference, this) pairs")
     parser.add_argument("--no-profile", action="store_true")
     args = parser.parse_args()
-    records = args.records if args.records.is_dir() else None
-    record = Record("bench_reproduce", "vfcc reproduce end to end: wall, peak memory, output; profile by stage")
+    records = None if args.records == "none" or not Path(args.records).is_dir() else Path(args.records)
+    name = "bench_reproduce" if records is not None else "bench_reproduce_synthetic"
+    record = Record(name, "vfcc reproduce end to end: wall, CPU, peak memory, output; tables vs a reference; profile")
     record.result("records", str(records) if records else "none (synthetic motions)")
     record.result("workers", args.workers)
-    m = measure_cli(records, args.workers)
-    record.time("vfcc reproduce wall", m["wall"])
-    record.result("peak_rss_MB", m["peak_rss"] / 1e6)
-    record.result("output_MB", m["output_bytes"] / 1e6)
-    print(
-        f"vfcc reproduce ({args.workers} workers): {m['wall']:.1f} s wall (goal <= 25 s), peak RSS "
-        f"{m['peak_rss'] / 1e6:.0f} MB (goal <= 1000), output {m['output_bytes'] / 1e6:.1f} MB (goal <= 60)"
-    )
+    runs: dict[str, list[dict[str, float]]] = {"this": [], "reference": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(args.repeats):
+            order = (("reference", args.reference_src), ("this", SRC)) if args.reference_src else (("this", SRC),)
+            for label, src in order:
+                m = measure_cli(src, records, args.workers, Path(tmp) / f"{label}{i}")
+                print(_line(f"{label} #{i + 1} (load {os.getloadavg()[0]:.1f})", m), flush=True)
+                runs[label].append(m)
+                for key, value in m.items():
+                    record.time(f"{label} {key}", value)
+        if args.reference_src:
+            same = compare_tables(Path(tmp) / "reference0", Path(tmp) / "this0")
+            record.result("tables_vs_reference", same)
+            print(f"tables vs the reference: {same}")
+    best = {label: {k: min(m[k] for m in ms) for k in ms[0]} for label, ms in runs.items() if ms}
+    this = best["this"]
+    record.result("best", best)
+    record.result("peak_rss_MB", this["peak_rss"] / 1e6)
+    record.result("output_MB", this["output_bytes"] / 1e6)
+    print(f"{_line('this, best', this)} (goals: <= 25 s, <= 1000 MB, <= 60 MB)")
+    if "reference" in best:
+        for key, goal in (("wall", ""), ("cpu", ""), ("peak_rss", ""), ("output_bytes", "")):
+            ratio = best["reference"][key] / this[key] if this[key] else math.nan
+            record.ratio(f"reproduce {key}: reference / this", ratio, goal)
+            print(f"reference / this, {key}: {ratio:.2f}")
     if not args.no_profile:
         rows = profile_study(records)
         total = sum(t for _, t in rows)

@@ -52,7 +52,7 @@ def test_decimated_history_states_its_sampling() -> None:
     small = decimate(ds, 0.1)
     assert small.sizes["time"] == 21 and small["drift_ratio"].dtype == np.float32
     assert small.attrs["decimation_step"] == 50 and small.attrs["history_dt"] == pytest.approx(0.1)
-    assert "every step" in small.attrs["decimation"]
+    assert "every step" in small.attrs["decimation"] and small.attrs["significant_bits"] == 19
     np.testing.assert_allclose(small["time"].values, t[::50])
 
 
@@ -70,3 +70,18 @@ def test_study_reports_one_progress_label_per_simulation_and_samples_wind_coarse
     rows = {r["choice"]: r for r in result.sensitivity}
     segments = next(r for c, r in rows.items() if c.startswith("wind: duration"))
     assert segments["drift_alternative"] >= segments["drift_default"] == wind.peaks["UN"]["drift"]
+
+
+def test_saved_histories_keep_19_significant_bits_within_1e_6_of_each_sample() -> None:
+    from vfcc.study.case_runner import HISTORY_SIGNIFICANT_BITS, round_significant_bits
+
+    rng = np.random.default_rng(1)
+    x = rng.standard_normal(20000) * 10.0 ** rng.uniform(-8, 6, 20000)
+    r = round_significant_bits(x)
+    assert HISTORY_SIGNIFICANT_BITS == 19
+    assert np.max(np.abs(r - x) / np.abs(x)) <= 2.0**-20 < 1e-6
+    mantissa, _ = np.frexp(r)  # in [0.5, 1): the leading bit and 19 more make it a multiple of 2^-20
+    np.testing.assert_array_equal(mantissa * 2**20, np.round(mantissa * 2**20))
+    np.testing.assert_array_equal(r.astype(np.float32).astype(np.float64), r)  # float32 stores it exactly
+    assert round_significant_bits(np.array([1.0 + 2.0**-20]))[0] == 1.0 + 2.0**-19  # a tie goes away from zero
+    assert round_significant_bits(np.array([0.0, -3.0]), 1).tolist() == [0.0, -3.0]

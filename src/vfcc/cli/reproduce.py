@@ -128,7 +128,8 @@ def reproduce_command(
         t0 = time.perf_counter()
         with progress_bar(total=n_steps, disable=json_output) as tick:
             n_workers = workers if workers is not None else (os.cpu_count() or 1)
-            result = run_study(config, progress=tick, workers=n_workers)
+            # each worker writes its hazard's histories as soon as it is simulated (nothing large comes back)
+            result = run_study(config, progress=tick, workers=n_workers, history_dir=out / "histories")
             comparison = None
             if control:
                 from vfcc.study.control_comparison import ComparisonConfig, run_control_comparison

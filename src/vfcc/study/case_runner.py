@@ -23,7 +23,7 @@ import numpy as np
 import xarray as xr
 
 from vfcc.control.cases import CaseSetup
-from vfcc.errors import SimulationError
+from vfcc.errors import InvalidInputError, SimulationError
 from vfcc.hazards.excitations import Loading
 from vfcc.metrics import PEAK_VARIABLES, PROFILE_VARIABLES, peak_profile_values, peak_values
 from vfcc.report.netcdf import decimate_history
@@ -80,16 +80,38 @@ class CaseResult:
         return not self.error
 
 
-def decimate(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
-    """The :data:`HISTORY_VARIABLES` of ``ds`` every ``history_dt`` seconds [s], as float32.
+#: Significant bits kept in the saved histories (ASSUMED): each sample within 2^-20 ≈ 9.5e-7 of itself,
+#: so within the 1e-6-of-peak bar of the histories (float32 keeps 24 bits); the zeroed low bits let
+#: zlib compress the study's histories ≈ 13 % more.
+HISTORY_SIGNIFICANT_BITS = 19
 
-    The result says its sampling (attributes ``decimation_step``, ``history_dt`` [s] and ``decimation``);
-    peaks are taken from ``ds`` (every step) before this is called, never from the sampled history.
+
+def round_significant_bits(values: np.ndarray, bits: int = HISTORY_SIGNIFICANT_BITS) -> np.ndarray:
+    """``values`` (float64) rounded to the nearest number with ``bits`` bits after the leading one (ties
+    away from zero): relative error ≤ 2^-(bits+1); exactly representable in float32 for bits ≤ 23."""
+    if not 1 <= bits <= 51:
+        raise InvalidInputError("bits", bits, "1 … 51 significant bits after the leading one")
+    raw = np.ascontiguousarray(values, dtype=np.float64).view(np.uint64)
+    drop = 52 - bits
+    mask = np.uint64((2**64 - 1) ^ (2**drop - 1))
+    return ((raw + np.uint64(2 ** (drop - 1))) & mask).view(np.float64)
+
+
+def decimate(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
+    """The :data:`HISTORY_VARIABLES` of ``ds`` every ``history_dt`` seconds [s], as float32 rounded to
+    :data:`HISTORY_SIGNIFICANT_BITS` significant bits.
+
+    The result says its sampling (attributes ``decimation_step``, ``history_dt`` [s] and ``decimation``)
+    and its precision (``significant_bits``); peaks are taken from ``ds`` (every step) before this is
+    called, never from the sampled history.
     """
     keep = [v for v in HISTORY_VARIABLES if v in ds]
-    small = decimate_history(ds[keep], history_dt).astype("float32")
+    sampled = decimate_history(ds[keep], history_dt)
+    small = sampled.copy(data={n: round_significant_bits(v.values).astype(np.float32) if v.dtype.kind == "f"
+                               else v.values for n, v in sampled.data_vars.items()})  # fmt: skip
     small.attrs["decimation"] = (f"every {small.attrs['decimation_step']} steps of the integration step; peaks "
                                  "are taken over every step before sampling")  # fmt: skip
+    small.attrs["significant_bits"] = HISTORY_SIGNIFICANT_BITS
     return small
 
 

@@ -19,8 +19,17 @@ R = TypeVar("R")
 ProgressCallback = Callable[[str], None]
 
 
-def _call(fn: Callable[[Any, ProgressCallback], Any], task: Any, queue: Any) -> Any:
-    return fn(task, queue.put)
+#: The progress queue of this worker process (set by :func:`_init_worker`).
+_QUEUE: Any = None
+
+
+def _init_worker(queue: Any) -> None:
+    global _QUEUE
+    _QUEUE = queue
+
+
+def _call(fn: Callable[[Any, ProgressCallback], Any], task: Any) -> Any:
+    return fn(task, _QUEUE.put)
 
 
 def run_tasks(
@@ -63,15 +72,19 @@ def run_tasks(
 
     ctx = mp.get_context("spawn")
     order = sorted(range(len(tasks)), key=lambda i: -(cost(tasks[i]) if cost else 0.0))
-    with ctx.Manager() as manager, ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
+    messages = ctx.Queue()  # handed to each worker at its start (no manager process: ~0.2 GB less)
+    with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_worker,
+                             initargs=(messages,)) as pool:  # fmt: skip
         with children_ignore_sigint():  # Ctrl-C stops the run here: one line, no worker tracebacks
-            messages = manager.Queue()
-            futures = {i: pool.submit(_call, fn, tasks[i], messages) for i in order}
+            futures = {i: pool.submit(_call, fn, tasks[i]) for i in order}
         while not all(f.done() for f in futures.values()):
             try:
                 tick(messages.get(timeout=0.2))
             except queue_module.Empty:
                 pass
-        while not messages.empty():
-            tick(messages.get())
-        return [futures[i].result() for i in range(len(tasks))]
+    while True:  # the workers have exited, so every label they put is in the queue now
+        try:
+            tick(messages.get(timeout=0.05))
+        except queue_module.Empty:
+            break
+    return [futures[i].result() for i in range(len(tasks))]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import platform
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -25,7 +26,6 @@ from matplotlib.figure import Figure
 from vfcc import G
 from vfcc.report.figures import check_formats, integer_ticks, save_figure
 from vfcc.report.html import HtmlReport
-from vfcc.report.netcdf import write_history
 from vfcc.report.provenance import Provenance, RecordFile
 from vfcc.report.sections import (
     Assumption,
@@ -43,7 +43,7 @@ from vfcc.structure import get_preset
 
 from .control_comparison import ControlComparison, control_section
 from .paper_tables import CASES, paper_index, paper_response
-from .runner import HazardRun, StudyConfig, StudyResult
+from .runner import StudyConfig, StudyResult, suite_records, write_run_histories
 from .sensitivity import fidelity_section
 
 #: Errata of the paper (REFERENCE §11) that bear on the study's numbers.
@@ -345,14 +345,7 @@ def study_verdict(result: StudyResult, records: Sequence[RecordFile], *, toleran
 
 def study_records(result: StudyResult) -> list[RecordFile]:
     """The record files the study read, with their SHA-256 (names relative to the record folder)."""
-    root = result.config.record_dir
-    seen: dict[str, RecordFile] = {}
-    for suite in result.suites.values():
-        for e in suite.entries:
-            path = e.motion.path
-            if path and Path(path).is_file() and path not in seen:
-                seen[path] = RecordFile.of(path, root=root)
-    return sorted(seen.values(), key=lambda r: r.name)
+    return suite_records(result.suites, result.config.record_dir)
 
 
 def sensitivity_table(result: StudyResult) -> pd.DataFrame:
@@ -449,14 +442,17 @@ def write_report(
     add_assumptions(rep, study_assumptions(cfg))
     rep.heading("Errata of the paper that matter here")
     rep.bullets(list(ERRATA))
-    written = _tables(rep, result, tables_dir, control)
-    rep.heading("Figures")
-    rep.paragraph("Units: acceleration in g, drift ratio in %, displacement in m, force in kN, period and time in s.")
-    for stem, (fig, caption) in _figures(result).items():
-        paths = save_figure(fig, figures_dir / stem, formats)
-        rep.figure(paths[0].read_bytes(), caption)
-    if cfg.save_histories:
-        written += _histories(result, hist_dir, prov)
+    with ThreadPoolExecutor(max_workers=1) as background:  # netCDF compression beside the figures
+        histories = background.submit(_histories, result, hist_dir, prov) if cfg.save_histories else None
+        written = _tables(rep, result, tables_dir, control)
+        rep.heading("Figures")
+        rep.paragraph("Units: acceleration in g, drift ratio in %, displacement in m, force in kN, period and time "
+                      "in s.")  # fmt: skip
+        for stem, (fig, caption) in _figures(result).items():
+            paths = save_figure(fig, figures_dir / stem, formats)
+            rep.figure(paths[0].read_bytes(), caption)
+        if histories is not None:
+            written += histories.result()
     rep.heading("Files")
     for label, path in written:
         if label != "history":
@@ -541,23 +537,12 @@ def _tables(
 
 
 def _histories(result: StudyResult, hist_dir: Path, prov: Provenance) -> list[tuple[str, Path]]:
+    """Write the histories the runs hold in memory; list those their workers wrote already."""
     written = []
     for run in result.runs:
-        run_prov = replace(
-            prov,
-            records=tuple(r for r in prov.records if _record_of(run, r)),
-            extra={**prov.extra, "hazard": run.hazard, "case source": run.source,
-                   "hazard scale factor [-]": "" if run.scale_factor is None else f"{run.scale_factor:g}"},
-        )  # fmt: skip
-        for case, ds in run.responses.items():
-            path = hist_dir / f"{run.building}_{run.hazard}_{case}.nc"
-            write_history(ds, path, provenance=run_prov, attrs={"case": case, "note": run.note})
-            written.append(("history", path))
+        files = {**run.history_files, **write_run_histories(run, hist_dir, prov)}
+        written += [("history", path) for path in files.values()]
     return written
-
-
-def _record_of(run: HazardRun, record: RecordFile) -> bool:
-    return Path(record.name).name in run.excitation_name or Path(record.name).stem in run.note
 
 
 def _figures(result: StudyResult) -> dict[str, tuple[Figure, str]]:

@@ -24,6 +24,7 @@ from vfcc.hazards.excitations import DEFAULT_TIME_STEPS, WIND_FIELD_DT, HazardSp
 from vfcc.hazards.suite import MotionSuite
 from vfcc.hazards.wind import WindSite
 from vfcc.project import DEFAULT_HISTORY_DTS, Project, load_project
+from vfcc.report.provenance import Provenance, RecordFile
 from vfcc.structure import PRESET_NAMES, get_preset
 
 from .case_runner import CaseResult, run_case_batch
@@ -166,6 +167,7 @@ class HazardRun:
     profiles: dict[str, dict[str, np.ndarray]]  # case -> {drift (story), accel (floor)}
     runtime: float  # [s]
     errors: dict[str, str] = field(default_factory=dict)  # case -> why its simulation failed
+    history_files: dict[str, Path] = field(default_factory=dict)  # case -> netCDF written by the worker
 
 
 @dataclass(frozen=True, eq=False)
@@ -288,12 +290,14 @@ def _is_base(variant: _Variant, hazard: HazardSpec) -> bool:
 @dataclass(frozen=True, eq=False)
 class _StudyTask:
     """A design run (``hazard`` None), one hazard task of the pipeline, or one sensitivity re-run
-    (``variant``) of that hazard, with the study's config."""
+    (``variant``) of that hazard, with the study's config; ``histories``: (folder, provenance) where the
+    worker writes the hazard's histories itself."""
 
     building: str
     config: StudyConfig
     hazard: HazardTask | None = None
     variant: _Variant | None = None
+    histories: tuple[Path, Provenance] | None = None
 
 
 def _cost(task: _StudyTask) -> float:
@@ -342,7 +346,43 @@ def _run_study_task(task: _StudyTask, tick: ProgressCallback) -> Any:
         peaks = _run_variant(task.hazard, task.variant)
         tick(f"{task.building} {task.hazard.hazard.name} sensitivity")
         return peaks
-    return _as_hazard_run(task.building, run_hazard(task.hazard, tick))
+    run = _as_hazard_run(task.building, run_hazard(task.hazard, tick))
+    if task.histories is None or not run.responses:
+        return run
+    files = write_run_histories(run, *task.histories)  # compressed here, beside the other simulations
+    return replace(run, responses={}, history_files=files)
+
+
+def suite_records(suites: Mapping[str, MotionSuite], root: Path | None) -> list[RecordFile]:
+    """The record files of the suites, with their SHA-256 (names relative to ``root``), sorted by name."""
+    seen: dict[str, RecordFile] = {}
+    for suite in suites.values():
+        for e in suite.entries:
+            path = e.motion.path
+            if path and Path(path).is_file() and path not in seen:
+                seen[path] = RecordFile.of(path, root=root)
+    return sorted(seen.values(), key=lambda r: r.name)
+
+
+def write_run_histories(run: HazardRun, folder: Path, provenance: Provenance) -> dict[str, Path]:
+    """Write each case's in-memory history of ``run`` as ``folder/<building>_<hazard>_<CASE>.nc`` (CF-1.8,
+    :func:`vfcc.report.netcdf.write_history`) with the run's records and hazard in the provenance."""
+    from vfcc.report.netcdf import write_history
+
+    def used(record: RecordFile) -> bool:
+        return Path(record.name).name in run.excitation_name or Path(record.name).stem in run.note
+
+    prov = replace(
+        provenance,
+        records=tuple(r for r in provenance.records if used(r)),
+        extra={**provenance.extra, "hazard": run.hazard, "case source": run.source,
+               "hazard scale factor [-]": "" if run.scale_factor is None else f"{run.scale_factor:g}"},
+    )  # fmt: skip
+    files = {}
+    for case, ds in run.responses.items():
+        path = Path(folder) / f"{run.building}_{run.hazard}_{case}.nc"
+        files[case] = write_history(ds, path, provenance=prov, attrs={"case": case, "note": run.note})
+    return files
 
 
 def _sensitivity_rows(
@@ -377,7 +417,12 @@ def study_steps(config: StudyConfig) -> int:
 
 
 def run_study(
-    config: StudyConfig | None = None, *, progress: ProgressCallback | None = None, workers: int = 1
+    config: StudyConfig | None = None,
+    *,
+    progress: ProgressCallback | None = None,
+    workers: int = 1,
+    history_dir: Path | None = None,
+    provenance: Provenance | None = None,
 ) -> StudyResult:
     """Run the paper's study: the pipeline's hazard tasks on the shipped ``sac9``/``sac20`` projects.
 
@@ -390,6 +435,14 @@ def run_study(
     workers:
         Processes; with more than one, the (building, hazard) runs and the designs are spread over a
         process pool, longest first (results equal a serial run up to floating-point summation order).
+    history_dir:
+        When given (and ``config.save_histories``), each hazard's histories are written there as soon
+        as it is simulated, by the process that ran it (:func:`write_run_histories`), and the runs keep
+        only the file names (``HazardRun.history_files``): nothing large comes back or waits for the
+        report. None: the runs keep their histories in memory (``HazardRun.responses``).
+    provenance:
+        Command and timestamp written into those files (default: this process, now); the records of
+        the suites are added.
     """
     cfg = config or StudyConfig()
     t_start = time.perf_counter()
@@ -410,6 +463,13 @@ def run_study(
         order = {h: i for i, h in enumerate(cfg.hazards)}
         hazard_list = sorted((t for t in hazard_list if t.hazard.name in order), key=lambda t: order[t.hazard.name])
         tasks += [_StudyTask(building, cfg, t) for t in hazard_list]
+    histories = None
+    if history_dir is not None and cfg.save_histories:
+        Path(history_dir).mkdir(parents=True, exist_ok=True)
+        prov = provenance or Provenance.current()
+        records = prov.records or tuple(suite_records(suites, cfg.record_dir))
+        histories = (Path(history_dir), replace(prov, records=records))
+        tasks = [replace(t, histories=histories) for t in tasks]
     plans: dict[int, list[_SensitivityRow]] = {}
     for i, t in enumerate(list(tasks)):  # each re-run is a task of its own (both cores share them)
         assert t.hazard is not None
