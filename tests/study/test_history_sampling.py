@@ -85,3 +85,23 @@ def test_saved_histories_keep_19_significant_bits_within_1e_6_of_each_sample() -
     np.testing.assert_array_equal(r.astype(np.float32).astype(np.float64), r)  # float32 stores it exactly
     assert round_significant_bits(np.array([1.0 + 2.0**-20]))[0] == 1.0 + 2.0**-19  # a tie goes away from zero
     assert round_significant_bits(np.array([0.0, -3.0]), 1).tolist() == [0.0, -3.0]
+
+
+def test_histories_written_where_the_hazard_ran_are_the_report_files(tmp_path: Path) -> None:
+    import xarray as xr
+
+    from vfcc.study.report import write_report
+
+    cfg = StudyConfig(buildings=("sac9",), hazards=("Blast",), blast_duration=0.5, run_design=False,
+                      sensitivity=False)  # fmt: skip
+    result = run_study(cfg, history_dir=tmp_path / "histories")
+    (run,) = result.runs
+    assert not run.responses and sorted(run.history_files) == ["ON", "UN"]
+    write_report(result, tmp_path)
+    for case, path in run.history_files.items():
+        assert path == tmp_path / "histories" / f"sac9_Blast_{case}.nc"
+        with xr.open_dataset(path, decode_times=False) as ds:
+            assert ds.attrs["Conventions"] == "CF-1.8" and ds.attrs["hazard"] == "Blast"
+            assert ds.attrs["history_dt"] == pytest.approx(0.02) and ds.attrs["significant_bits"] == 19
+            assert ds.sizes["time"] == 26  # 0.5 s every 40 steps of 0.5 ms, both ends
+    assert "histories/" in (tmp_path / "report.html").read_text()
