@@ -7,7 +7,9 @@ Processes are started with ``spawn`` (no fork of a process that may hold BLAS or
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import os
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any, TypeVar
 
 from vfcc._signals import children_ignore_sigint
@@ -17,6 +19,23 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 ProgressCallback = Callable[[str], None]
+
+
+#: Thread counts of the numerical libraries in the workers (the pool is the parallelism: a BLAS thread
+#: per core in every worker would oversubscribe the cores); a value the user set is kept.
+WORKER_THREADS: dict[str, str] = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@contextmanager
+def _worker_environment() -> Iterator[None]:
+    """:data:`WORKER_THREADS` in ``os.environ`` while the workers are spawned (they inherit it)."""
+    added = {k: v for k, v in WORKER_THREADS.items() if k not in os.environ}
+    os.environ.update(added)
+    try:
+        yield
+    finally:
+        for key in added:
+            os.environ.pop(key, None)
 
 
 #: The progress queue of this worker process (set by :func:`_init_worker`).
@@ -75,7 +94,7 @@ def run_tasks(
     messages = ctx.Queue()  # handed to each worker at its start (no manager process: ~0.2 GB less)
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_worker,
                              initargs=(messages,)) as pool:  # fmt: skip
-        with children_ignore_sigint():  # Ctrl-C stops the run here: one line, no worker tracebacks
+        with children_ignore_sigint(), _worker_environment():  # Ctrl-C: one line here, no worker tracebacks
             futures = {i: pool.submit(_call, fn, tasks[i]) for i in order}
         while not all(f.done() for f in futures.values()):
             try:
