@@ -93,8 +93,8 @@ def test_histories_written_where_the_hazard_ran_are_the_report_files(tmp_path: P
     from vfcc.study.report import write_report
 
     cfg = StudyConfig(buildings=("sac9",), hazards=("Blast",), blast_duration=0.5, run_design=False,
-                      sensitivity=False)  # fmt: skip
-    result = run_study(cfg, history_dir=tmp_path / "histories")
+                      sensitivity=False, history_dir=tmp_path / "histories")  # fmt: skip
+    result = run_study(cfg)
     (run,) = result.runs
     assert not run.responses and sorted(run.history_files) == ["ON", "UN"]
     write_report(result, tmp_path)

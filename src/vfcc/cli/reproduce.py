@@ -112,6 +112,7 @@ def reproduce_command(
             wind_duration=wind_duration,
             record_duration=record_duration,
             save_histories=not no_histories,
+            history_dir=out / "histories",  # each worker writes its hazards' histories (nothing large comes back)
             fidelity=fidelity,
             fidelity_wind_duration=fidelity_wind_duration,
         )
@@ -128,8 +129,7 @@ def reproduce_command(
         t0 = time.perf_counter()
         with progress_bar(total=n_steps, disable=json_output) as tick:
             n_workers = workers if workers is not None else (os.cpu_count() or 1)
-            # each worker writes its hazard's histories as soon as it is simulated (nothing large comes back)
-            result = run_study(config, progress=tick, workers=n_workers, history_dir=out / "histories")
+            result = run_study(config, progress=tick, workers=n_workers)
             comparison = None
             if control:
                 from vfcc.study.control_comparison import ComparisonConfig, run_control_comparison

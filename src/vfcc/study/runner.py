@@ -80,6 +80,11 @@ class StudyConfig:
         UN connector split, bumper model, LQR weight scale (:class:`CaseOptions`).
     save_histories:
         Keep decimated time histories (netCDF) in the result.
+    history_dir:
+        When given (and ``save_histories``), each hazard's histories are written into this folder as
+        soon as it is simulated, by the process that ran it (:func:`write_run_histories`), and the runs
+        keep only the file names (``HazardRun.history_files``): nothing large comes back or waits for the
+        report. None (default): the runs keep their histories in memory (``HazardRun.responses``).
     history_dt, wind_history_dt:
         Sampling of the saved histories [s] under earthquakes and blast (ASSUMED 20 ms) and under wind
         (ASSUMED 0.1 s; :data:`vfcc.project.DEFAULT_HISTORY_DTS`). Peaks are taken over every step.
@@ -117,6 +122,7 @@ class StudyConfig:
     blast_duration: float = 8.0
     case_options: CaseOptions = field(default_factory=CaseOptions)
     save_histories: bool = True
+    history_dir: Path | None = None
     history_dt: float = DEFAULT_HISTORY_DTS["seismic"]
     wind_history_dt: float = DEFAULT_HISTORY_DTS["wind"]
     sensitivity: bool = True
@@ -421,7 +427,6 @@ def run_study(
     *,
     progress: ProgressCallback | None = None,
     workers: int = 1,
-    history_dir: Path | None = None,
     provenance: Provenance | None = None,
 ) -> StudyResult:
     """Run the paper's study: the pipeline's hazard tasks on the shipped ``sac9``/``sac20`` projects.
@@ -435,14 +440,9 @@ def run_study(
     workers:
         Processes; with more than one, the (building, hazard) runs and the designs are spread over a
         process pool, longest first (results equal a serial run up to floating-point summation order).
-    history_dir:
-        When given (and ``config.save_histories``), each hazard's histories are written there as soon
-        as it is simulated, by the process that ran it (:func:`write_run_histories`), and the runs keep
-        only the file names (``HazardRun.history_files``): nothing large comes back or waits for the
-        report. None: the runs keep their histories in memory (``HazardRun.responses``).
     provenance:
-        Command and timestamp written into those files (default: this process, now); the records of
-        the suites are added.
+        Command and timestamp written into the histories of ``config.history_dir`` (default: this
+        process, now); the records of the suites are added.
     """
     cfg = config or StudyConfig()
     t_start = time.perf_counter()
@@ -464,6 +464,7 @@ def run_study(
         hazard_list = sorted((t for t in hazard_list if t.hazard.name in order), key=lambda t: order[t.hazard.name])
         tasks += [_StudyTask(building, cfg, t) for t in hazard_list]
     histories = None
+    history_dir = cfg.history_dir
     if history_dir is not None and cfg.save_histories:
         Path(history_dir).mkdir(parents=True, exist_ok=True)
         prov = provenance or Provenance.current()
