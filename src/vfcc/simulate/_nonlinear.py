@@ -563,6 +563,106 @@ def bumper_time_step_limit(model: StructureModel, devices: DeviceSet) -> float |
     return float(min(limits)) if limits else None
 
 
+@dataclass(frozen=True, eq=False)
+class _Batch:
+    """A checked batch of a nonlinear run: controller, step [s], the nonzero load columns and the full
+    inputs u (B, nt, 1 + 3n), their mask, the initial states (B, 6n) and the record names."""
+
+    controller: Controller
+    dt: float
+    columns: np.ndarray
+    inputs: FloatArray
+    active: np.ndarray
+    x0: FloatArray
+    names: list[str]
+
+
+def _prepare(
+    model: StructureModel,
+    batch: Sequence[Excitation],
+    devices: DeviceSet,
+    controller: Controller | None,
+    duration: float | None,
+    initial_state: FloatArray | None,
+) -> _Batch:
+    """The checks and inputs every nonlinear driver starts from (typed errors before any work)."""
+    if not isinstance(devices, DeviceSet):
+        raise InvalidInputError("devices", devices, "a vfcc.devices.connectors.DeviceSet")
+    ctrl = Controller.passive_on() if controller is None else controller
+    if not isinstance(ctrl, Controller):
+        raise InvalidInputError("controller", controller, "a vfcc.control.semiactive.Controller")
+    dt, columns, loads = batch_loads(model, list(batch), duration)
+    inputs = np.zeros((len(batch), loads.shape[1], 1 + 3 * model.n))
+    inputs[:, :, columns] = loads
+    active = np.zeros(inputs.shape[2], dtype=bool)
+    active[columns] = True
+    n_rec, n_s = inputs.shape[0], 6 * model.n
+    x0 = np.zeros((n_rec, n_s))
+    if initial_state is not None:
+        x_init = as_float_array("initial_state", initial_state)
+        if x_init.shape not in ((n_s,), (n_rec, n_s)):
+            raise ShapeMismatchError("initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})")
+        x0[:] = x_init
+    names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
+    if len(set(names)) != len(names):
+        names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
+    return _Batch(ctrl, dt, columns, inputs, active, x0, names)
+
+
+def _label(ds: xr.Dataset, devices: DeviceSet, controller: Controller) -> xr.Dataset:
+    """Units and descriptions of the device variables, and the run's device attributes."""
+    for name, (unit, text) in _DEVICE_UNITS.items():
+        if name in ds:
+            ds[name].attrs.update(units=unit, long_name=text)
+    ds.attrs.update(
+        controller=controller.kind,
+        friction_nodes=int(devices.has_friction.sum()),
+        bumper_nodes=int(devices.has_bumper.sum()),
+    )
+    return ds
+
+
+def _device_dataset(
+    model: StructureModel,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    inputs: FloatArray,
+    run: _Batch,
+    batch: Sequence[Excitation],
+    devices: DeviceSet,
+    *,
+    energy: bool,
+    numpy_twin: bool = False,
+) -> xr.Dataset:
+    """The response Dataset of a nonlinear run (or of one time chunk of it: times from 0) with the device
+    variables and, with ``energy``, the energy histories; a run that diverged is a SimulationError."""
+    states, forces, commands, indents = out
+    dt = run.dt
+    node_dims = ("record", "time", "node")
+    new_vars: dict[str, tuple[tuple[str, ...], FloatArray]] = {
+        "device_force": (node_dims, forces),
+        "command": (node_dims, commands),
+        "bumper_indentation": (node_dims, indents),
+    }
+    if energy:  # (non-finite states are caught by the response pass below; their energies are not used)
+        if numpy_twin:
+            energies = energy_histories_numpy(model, states, inputs, forces, dt)
+        else:
+            energies = energy_histories(model, states, inputs, forces, dt, run.columns)
+        new_vars["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
+        new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
+    try:  # the response pass also checks that every state is finite
+        ds = response_dataset(
+            model, model.state_space(), states, inputs, dt,
+            names=run.names, sources=[exc.source for exc in batch], device_forces=forces, variables=new_vars,
+            columns=run.columns,
+        )  # fmt: skip
+    except SimulationError:
+        limit = bumper_time_step_limit(model, devices)
+        hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
+        raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt") from None
+    return _label(ds, devices, run.controller)
+
+
 def simulate_with_devices(
     model: StructureModel,
     batch: Sequence[Excitation],
@@ -584,64 +684,12 @@ def simulate_with_devices(
     """
     if method not in ("auto", "modal", "compiled", "numpy"):
         raise InvalidInputError("method", method, "'auto', 'modal', 'compiled' or 'numpy'")
-    if not isinstance(devices, DeviceSet):
-        raise InvalidInputError("devices", devices, "a vfcc.devices.connectors.DeviceSet")
-    ctrl = Controller.passive_on() if controller is None else controller
-    if not isinstance(ctrl, Controller):
-        raise InvalidInputError("controller", controller, "a vfcc.control.semiactive.Controller")
-    dt, columns, loads = batch_loads(model, list(batch), duration)
-    inputs = np.zeros((len(batch), loads.shape[1], 1 + 3 * model.n))
-    inputs[:, :, columns] = loads
+    run = _prepare(model, batch, devices, controller, duration, initial_state)
     state_space = model.state_space()
-    active = np.zeros(inputs.shape[2], dtype=bool)
-    active[columns] = True
-    discrete = discretize(state_space, dt, active_inputs=active, include_devices=True)
-    n_rec = inputs.shape[0]
-    n_s = 6 * model.n
-    x0 = np.zeros((n_rec, n_s))
-    if initial_state is not None:
-        x_init = as_float_array("initial_state", initial_state)
-        if x_init.shape not in ((n_s,), (n_rec, n_s)):
-            raise ShapeMismatchError("initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})")
-        x0[:] = x_init
+    discrete = discretize(state_space, run.dt, active_inputs=run.active, include_devices=True)
     if method == "numpy":
-        out = simulate_devices_numpy(model, discrete, inputs, x0, devices, ctrl)
+        out = simulate_devices_numpy(model, discrete, run.inputs, run.x0, devices, run.controller)
     else:
         a = state_space.A if method == "modal" else None
-        out = simulate_devices_compiled(model, discrete, inputs, x0, devices, ctrl, a=a)
-    states, forces, commands, indents = out
-    names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
-    if len(set(names)) != len(names):
-        names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
-    node_dims = ("record", "time", "node")
-    new_vars: dict[str, tuple[tuple[str, ...], FloatArray]] = {
-        "device_force": (node_dims, forces),
-        "command": (node_dims, commands),
-        "bumper_indentation": (node_dims, indents),
-    }
-    if energy:  # (non-finite states are caught by the response pass below; their energies are not used)
-        if method == "numpy":
-            energies = energy_histories_numpy(model, states, inputs, forces, dt)
-        else:
-            energies = energy_histories(model, states, inputs, forces, dt, columns)
-        new_vars["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
-        new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
-    try:  # the response pass also checks that every state is finite
-        ds = response_dataset(
-            model, state_space, states, inputs, dt,
-            names=names, sources=[exc.source for exc in batch], device_forces=forces, variables=new_vars,
-            columns=columns,
-        )  # fmt: skip
-    except SimulationError:
-        limit = bumper_time_step_limit(model, devices)
-        hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
-        raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt") from None
-    for name, (unit, text) in _DEVICE_UNITS.items():
-        if name in ds:
-            ds[name].attrs.update(units=unit, long_name=text)
-    ds.attrs.update(
-        controller=ctrl.kind,
-        friction_nodes=int(devices.has_friction.sum()),
-        bumper_nodes=int(devices.has_bumper.sum()),
-    )
-    return ds
+        out = simulate_devices_compiled(model, discrete, run.inputs, run.x0, devices, run.controller, a=a)
+    return _device_dataset(model, out, run.inputs, run, batch, devices, energy=energy, numpy_twin=method == "numpy")

@@ -22,26 +22,24 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from vfcc._validation import FloatArray, as_float_array, positive_int
+from vfcc._validation import FloatArray, positive_int
 from vfcc.control.semiactive import Controller
 from vfcc.devices.connectors import DeviceSet
-from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.metrics import peak_name
 from vfcc.structure.model import StructureModel
 
 from . import _kernels
 from ._nonlinear import (
-    _DEVICE_UNITS,
+    _device_dataset,
     _Estimation,
     _initial_levels,
-    bumper_time_step_limit,
+    _label,
+    _prepare,
     controller_arrays,
-    energy_histories,
     simulate_devices_compiled,
 )
 from .discretize import discretize
 from .loads import Excitation
-from .response import _batch_inputs, response_dataset
 
 #: Histories whose peak over every step is kept (name → the dimension it keeps besides ``record``).
 PEAK_HISTORIES: dict[str, str] = {
@@ -63,34 +61,6 @@ def _chunk_bounds(n_steps: int, keep_every: int, chunk: int) -> list[tuple[int, 
     chunk = max(keep_every, chunk - chunk % keep_every)
     starts = list(range(0, n_steps - 1, chunk))
     return [(k0, min(k0 + chunk, n_steps - 1)) for k0 in starts]
-
-
-def _chunk_dataset(
-    model: StructureModel,
-    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    inputs: FloatArray,
-    dt: float,
-    batch: Sequence[Excitation],
-    names: Sequence[str],
-    energy: bool,
-) -> xr.Dataset:
-    """The response Dataset of one chunk (times from 0) with the device variables and energies."""
-    states, forces, commands, indents = out
-    ds = response_dataset(
-        model, model.state_space(), states, inputs, dt,
-        names=names, sources=[exc.source for exc in batch], device_forces=forces,
-    )  # fmt: skip
-    node_dims = ("record", "time", "node")
-    new_vars: dict[str, tuple[tuple[str, ...], FloatArray]] = {
-        "device_force": (node_dims, forces),
-        "command": (node_dims, commands),
-        "bumper_indentation": (node_dims, indents),
-    }
-    if energy:
-        energies = energy_histories(model, states, inputs, forces, dt)
-        new_vars["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
-        new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
-    return ds.assign(new_vars)
 
 
 def simulate_decimated(
@@ -126,30 +96,14 @@ def simulate_decimated(
     """
     keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
     chunk_given = None if chunk_steps is None else positive_int("chunk_steps", chunk_steps)
-    if not isinstance(devices, DeviceSet):
-        raise InvalidInputError("devices", devices, "a vfcc.devices.connectors.DeviceSet")
-    ctrl = Controller.passive_on() if controller is None else controller
-    if not isinstance(ctrl, Controller):
-        raise InvalidInputError("controller", controller, "a vfcc.control.semiactive.Controller")
-    dt, inputs = _batch_inputs(model, list(batch), duration)
+    run = _prepare(model, batch, devices, controller, duration, initial_state)
+    ctrl, dt, inputs, x = run.controller, run.dt, run.inputs, run.x0.copy()
     n_rec, nt, _ = inputs.shape
     n_s = 6 * model.n
-    x = np.zeros((n_rec, n_s))
-    if initial_state is not None:
-        x_init = as_float_array("initial_state", initial_state)
-        if x_init.shape not in ((n_s,), (n_rec, n_s)):
-            raise ShapeMismatchError("initial_state", f"shape {x_init.shape}", f"({n_s},) or ({n_rec}, {n_s})")
-        x[:] = x_init
     chunk = chunk_given if chunk_given is not None else CHUNK_VALUES // (n_rec * n_s)
-    active = np.any(inputs != 0.0, axis=(0, 1))
-    discrete = discretize(model.state_space(), dt, active_inputs=active, include_devices=True)
-    carry = _kernels.device_state0(
-        n_rec, _initial_levels(devices, ctrl), controller_arrays(ctrl, n_s)[2]
-    )
-    noise = _Estimation(model, ctrl, dt, active, (n_rec, nt)).noise
-    names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
-    if len(set(names)) != len(names):
-        names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
+    discrete = discretize(model.state_space(), dt, active_inputs=run.active, include_devices=True)
+    carry = _kernels.device_state0(n_rec, _initial_levels(devices, ctrl), controller_arrays(ctrl, n_s)[2])
+    noise = _Estimation(model, ctrl, dt, run.active, (n_rec, nt)).noise
     pieces: list[xr.Dataset] = []
     peaks: dict[str, np.ndarray] = {}
     offsets: dict[str, xr.DataArray] = {}
@@ -160,12 +114,8 @@ def simulate_decimated(
             model, discrete, part, np.ascontiguousarray(x), devices, ctrl,
             device_state=carry, noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]),
         )  # fmt: skip
-        if not np.isfinite(np.sum(out[0])):
-            limit = bumper_time_step_limit(model, devices)
-            hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
-            raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt")
+        ds = _device_dataset(model, out, part, run, batch, devices, energy=energy)  # diverged: SimulationError
         x = out[0][:, -1].copy()
-        ds = _chunk_dataset(model, out, part, dt, batch, names, energy)
         for name in _CUMULATIVE:  # each chunk's sums start at 0: continue the previous ones
             if name in ds:
                 if name in offsets:
@@ -186,14 +136,6 @@ def simulate_decimated(
             units=result[name].attrs.get("units", ""),
             long_name=f"max over every step of |{name}|",
         )
-    for name, (unit, text) in _DEVICE_UNITS.items():
-        if name in result:
-            result[name].attrs.update(units=unit, long_name=text)
-    result.attrs.update(
-        controller=ctrl.kind,
-        friction_nodes=int(devices.has_friction.sum()),
-        bumper_nodes=int(devices.has_bumper.sum()),
-        keep_every=keep,
-        history_dt=keep * dt,
-    )
+    _label(result, devices, ctrl)  # (the continued energy sums lost their attributes)
+    result.attrs.update(keep_every=keep, history_dt=keep * dt)
     return result
