@@ -101,102 +101,108 @@ def _modal_form(a: FloatArray, discrete: DiscreteModel) -> ModalForm | None:
     )
 
 
-#: Steps per block of :func:`modal_outputs` (its block of z stays in L2 for the output product).
-OUTPUT_BLOCK = 256
+#: Steps per block of :meth:`ModalRun.outputs` (the block's modal coordinates and drives stay in L2 for the
+#: output product).
+OUTPUT_BLOCK = 128
+
+
+def work_order(pair_index: np.ndarray, single_index: np.ndarray) -> np.ndarray:
+    """The order of the modal coordinates in the compiled recursion (N,): the first coordinate of every
+    2×2 block, then the second ones, then the 1×1 blocks (so that each step is a few vector operations)."""
+    return np.concatenate([pair_index, pair_index + 1, single_index]).astype(np.int64)
 
 
 @njit(cache=True, nogil=True)
 def _modal_core(
-    pair_index: np.ndarray,
     pair_coef: FloatArray,
-    single_index: np.ndarray,
     single_coef: FloatArray,
-    p0: FloatArray,
-    p1: FloatArray,
+    p0t: FloatArray,
+    p1t: FloatArray,
     inputs: FloatArray,
-    z0: FloatArray,
-    zbuf: FloatArray,
+    w0: FloatArray,
+    wbuf: FloatArray,
     c_t: FloatArray,
     out: FloatArray,
+    heights: FloatArray,
+    drift: FloatArray,
 ) -> float:  # pragma: no cover
-    """z_0 = z0, z_{k+1} = D z_k + P0 u_k + P1 u_{k+1} (D block diagonal), written to row k mod L of
-    ``zbuf`` (L, N); when ``out`` has rows, each full block (and the last) is multiplied into
-    ``out[k0:k0+L] = zbuf @ c_t``. Returns the sum of every z (non-finite when any z is).
+    """w_0 = w0, w_{k+1} = D w_k + (P0 u_k + P1 u_{k+1}) in the :func:`work_order` coordinates w, in blocks
+    of L = ``wbuf.shape[0]`` − 1 steps: row 0 of ``wbuf`` (L + 1, N) holds the state before the block,
+    rows 1… its steps. Returns the sum of the last w, which is non-finite if and only if any w is (a
+    non-finite coordinate stays non-finite in the recursion: NaN and ±inf persist through products, also
+    with 0, and through sums with finite values).
 
-    ``p0``, ``p1`` (N, m) are the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of the m active inputs and
-    ``inputs`` (nt, m) their samples. The recurrence runs on contiguous work vectors (first and second
-    coordinate of each 2×2 block, then the 1×1 blocks) so that every step is a few vector operations;
-    each z_{k+1} is then scattered into ``zbuf``. The arithmetic of every entry is the same as
-    :func:`advance_modal_numpy` with the sums in input order (no reassociation).
+    ``pair_coef`` (P, 4) are the 2×2 blocks (d11, d12, d21, d22), ``single_coef`` (S,) the 1×1 ones;
+    ``p0t``, ``p1t`` (m, N) the transposed modal FOH input matrices (T⁻¹ G0)ᵀ, (T⁻¹ G1)ᵀ of the m inputs
+    in work order and ``inputs`` (nt, m) their samples. One input (a ground motion): the drive
+    p0 u_k + p1 u_{k+1} is formed in the step, with the arithmetic of :func:`advance_modal_numpy`.
+    Several (wind, blast): the drives of a block are two BLAS products (L × m)(m × N) before its steps
+    (the m terms are summed in BLAS's order: round-off only). When ``out`` (nt, r) has rows, each block
+    is multiplied into ``out[k0:k1] = w @ c_t`` (``c_t`` (N, r)); when ``drift`` (nt, r) has rows too,
+    the outputs are floor displacements and ``drift[k, i] = (out[k, i] − out[k, i−1]) / heights[i]``
+    (out[k, −1] = 0) is formed in the same pass.
     """
-    n_p = pair_index.shape[0]
-    n_s = single_index.shape[0]
     m = inputs.shape[1]
     nt = inputs.shape[0]
-    block = zbuf.shape[0]
-    emit = out.shape[0] > 0
-    c11 = pair_coef[:, 0].copy()
-    c12 = pair_coef[:, 1].copy()
-    c21 = pair_coef[:, 2].copy()
-    c22 = pair_coef[:, 3].copy()
-    # input maps per work vector, input-major: (m, P) and (m, S)
-    p0a, p1a = np.empty((m, n_p)), np.empty((m, n_p))
-    p0b, p1b = np.empty((m, n_p)), np.empty((m, n_p))
-    p0s, p1s = np.empty((m, n_s)), np.empty((m, n_s))
-    for c in range(m):
-        for p in range(n_p):
-            i = pair_index[p]
-            p0a[c, p], p1a[c, p] = p0[i, c], p1[i, c]
-            p0b[c, p], p1b[c, p] = p0[i + 1, c], p1[i + 1, c]
-        for q in range(n_s):
-            i = single_index[q]
-            p0s[c, q], p1s[c, q] = p0[i, c], p1[i, c]
-    za, zb, zs = np.empty(n_p), np.empty(n_p), np.empty(n_s)
-    qa, qb, qs = np.empty(n_p), np.empty(n_p), np.empty(n_s)
+    block = wbuf.shape[0] - 1
+    blas = m != 1
+    coef = np.ascontiguousarray(pair_coef.T)
+    q0 = np.zeros((block + 1 if blas else 1, w0.shape[0]))  # the drives of a block (m != 1)
+    q1 = np.zeros_like(q0)
+    wbuf[block] = w0
+    for k0 in range(0, nt, block):
+        k1 = min(k0 + block, nt)
+        wbuf[0] = wbuf[block]  # the state before the block (w0 for the first)
+        s = max(k0, 1)  # the first step with a drive: w_k (k >= 1) takes u_{k-1} and u_k
+        if blas and m > 0 and s < k1:
+            np.dot(inputs[s - 1 : k1 - 1], p0t, q0[s - k0 + 1 : k1 - k0 + 1])
+            np.dot(inputs[s:k1], p1t, q1[s - k0 + 1 : k1 - k0 + 1])
+        for ll in range(1, k1 - k0 + 1):
+            k = k0 + ll - 1
+            if k == 0:
+                wbuf[1] = w0
+            elif blas:  # q0 + q1 = q0 * 1 + q1 * 1 exactly
+                _modal_step(coef, single_coef, q0[ll], q1[ll], 1.0, 1.0, wbuf[ll - 1], wbuf[ll])
+            else:
+                _modal_step(coef, single_coef, p0t[0], p1t[0], inputs[k - 1, 0], inputs[k, 0], wbuf[ll - 1], wbuf[ll])
+        if out.shape[0] > 0:
+            np.dot(wbuf[1 : k1 - k0 + 1], c_t, out[k0:k1])
+            if drift.shape[0] > 0:
+                drift_rows(out, heights, k0, k1, drift)
+        wbuf[block] = wbuf[k1 - k0]
+    return np.sum(wbuf[block])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _modal_step(
+    coef: FloatArray,
+    single_coef: FloatArray,
+    g0: FloatArray,
+    g1: FloatArray,
+    u0: float,
+    u1: float,
+    prev: FloatArray,
+    row: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """row = D prev + (g0 u0 + g1 u1) for the 2×2 blocks ``coef`` (4, P) and the 1×1 blocks."""
+    n_p = coef.shape[1]
     for p in range(n_p):
-        za[p], zb[p] = z0[pair_index[p]], z0[pair_index[p] + 1]
-    for q in range(n_s):
-        zs[q] = z0[single_index[q]]
-    zbuf[0, :] = z0
-    total = 0.0
-    for i in range(z0.shape[0]):
-        total += z0[i]
-    for k in range(nt - 1):
-        qa[:] = 0.0
-        qb[:] = 0.0
-        qs[:] = 0.0
-        for c in range(m):
-            u0 = inputs[k, c]
-            u1 = inputs[k + 1, c]
-            for p in range(n_p):
-                qa[p] += p0a[c, p] * u0 + p1a[c, p] * u1
-                qb[p] += p0b[c, p] * u0 + p1b[c, p] * u1
-            for q in range(n_s):
-                qs[q] += p0s[c, q] * u0 + p1s[c, q] * u1
-        for p in range(n_p):
-            a = za[p]
-            b = zb[p]
-            na = c11[p] * a + c12[p] * b + qa[p]
-            nb = c21[p] * a + c22[p] * b + qb[p]
-            za[p] = na
-            zb[p] = nb
-            total += na + nb
-        for q in range(n_s):
-            zs[q] = single_coef[q] * zs[q] + qs[q]
-            total += zs[q]
-        row = (k + 1) % block
-        if row == 0 and emit:  # the block [k + 1 − L, k + 1) is complete
-            out[k + 1 - block : k + 1] = np.dot(zbuf, c_t)
-        zn = zbuf[row]
-        for p in range(n_p):
-            zn[pair_index[p]] = za[p]
-            zn[pair_index[p] + 1] = zb[p]
-        for q in range(n_s):
-            zn[single_index[q]] = zs[q]
-    if emit:
-        start = ((nt - 1) // block) * block
-        out[start:nt] = np.dot(zbuf[: nt - start], c_t)
-    return total
+        a, b = prev[p], prev[n_p + p]
+        row[p] = coef[0, p] * a + coef[1, p] * b + (g0[p] * u0 + g1[p] * u1)
+        row[n_p + p] = coef[2, p] * a + coef[3, p] * b + (g0[n_p + p] * u0 + g1[n_p + p] * u1)
+    for q in range(2 * n_p, row.shape[0]):
+        row[q] = single_coef[q - 2 * n_p] * prev[q] + (g0[q] * u0 + g1[q] * u1)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def drift_rows(x: FloatArray, heights: FloatArray, k0: int, k1: int, drift: FloatArray) -> None:  # pragma: no cover
+    """Interstory drift ratios drift[k, i] = (x[k, i] − x[k, i−1]) / h_i (x[k, −1] = 0: the ground) of the
+    floor displacements x (rows k0 <= k < k1, [m]) and story heights h [m]: the one implementation of
+    the formula (:func:`vfcc.simulate.response.drift_ratios` and the modal output pass)."""
+    for k in range(k0, k1):
+        drift[k, 0] = x[k, 0] / heights[0]
+        for i in range(1, x.shape[1]):
+            drift[k, i] = (x[k, i] - x[k, i - 1]) / heights[i]
 
 
 @njit(cache=True, nogil=True)
@@ -214,12 +220,19 @@ def advance_modal(
     """Fill z (nt, N) with z_0 = z0 and z_{k+1} = D z_k + P0 u_k + P1 u_{k+1} (D block diagonal).
 
     ``p0``, ``p1`` (N, m) are the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of the m active inputs and
-    ``inputs`` (nt, m) their samples (:func:`_modal_core` with the whole history as its buffer).
+    ``inputs`` (nt, m) their samples (:func:`_modal_core` with the whole history as its buffer, in
+    :func:`work_order`, then put back in the order of z).
     """
+    order = np.concatenate((pair_index, pair_index + 1, single_index))
+    w = np.empty((z.shape[0] + 1, z.shape[1]))
+    none = np.empty((0, 0))
     _modal_core(
-        pair_index, pair_coef, single_index, single_coef, p0, p1, inputs, z0, z,
-        np.empty((z.shape[1], 0)), np.empty((0, 0)),
+        pair_coef, single_coef, np.ascontiguousarray(p0[order].T), np.ascontiguousarray(p1[order].T),
+        np.ascontiguousarray(inputs), z0[order], w, np.empty((z.shape[1], 0)), none, np.empty(0), none,
     )  # fmt: skip
+    for k in range(z.shape[0]):
+        for j in range(order.shape[0]):
+            z[k, order[j]] = w[k + 1, j]
 
 
 def advance_modal_numpy(
@@ -245,48 +258,58 @@ class ModalRun:
     ----------
     form:
         The modal form.
-    p0, p1:
-        Per record, the modal FOH input matrices T⁻¹ G0, T⁻¹ G1 of its nonzero inputs (N × m_b).
+    order:
+        The :func:`work_order` of the modal coordinates (N,): w = z[order].
+    p0t, p1t:
+        Per record, the transposed modal FOH input matrices (T⁻¹ G0)ᵀ, (T⁻¹ G1)ᵀ of its nonzero inputs,
+        in work order (m_b × N).
     loads:
         Per record, the samples of those inputs (nt × m_b).
-    z0:
-        Initial modal coordinates T⁻¹ X(0) per record (B × N).
+    w0:
+        Initial modal coordinates (T⁻¹ X(0))[order] per record (B × N).
     """
 
     form: ModalForm
-    p0: tuple[FloatArray, ...]
-    p1: tuple[FloatArray, ...]
+    order: np.ndarray
+    p0t: tuple[FloatArray, ...]
+    p1t: tuple[FloatArray, ...]
     loads: tuple[FloatArray, ...]
-    z0: FloatArray
+    w0: FloatArray
 
     @property
     def shape(self) -> tuple[int, int]:
         """(records, steps)."""
-        return self.z0.shape[0], self.loads[0].shape[0]
+        return self.w0.shape[0], self.loads[0].shape[0]
 
-    def outputs(self, c_map: FloatArray, records: Sequence[int]) -> tuple[FloatArray, FloatArray]:
+    def outputs(
+        self, c_map: FloatArray, records: Sequence[int], heights: FloatArray | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
         """Histories y = C X = (C T) z (len(records), nt, r) of ``c_map`` (r × N, on the physical state)
-        for the given records (in threads), and the sum of each record's z (non-finite if any z is).
+        for the given records (in threads), the sum of each record's z (non-finite if any z is) and,
+        with story ``heights`` (r,) [m] (``c_map`` then gives the floor displacements), the drift ratios
+        (y_i − y_{i−1}) / h_i of the same pass (else None).
 
-        The steps are recomputed block by block (:data:`OUTPUT_BLOCK`); only y is stored.
+        The steps are recomputed block by block (:data:`OUTPUT_BLOCK`); only the outputs are stored.
         """
-        c_t = np.ascontiguousarray((c_map @ self.form.T).T)
+        c_t = np.ascontiguousarray((c_map @ self.form.T[:, self.order]).T)
         nt = self.shape[1]
         out = np.empty((len(records), nt, c_t.shape[1]))
+        drift = None if heights is None else np.empty_like(out)
+        h = np.empty(0) if heights is None else np.ascontiguousarray(heights, dtype=float)
         totals = np.empty(len(records))
         f = self.form
 
         def run(i0: int, i1: int) -> None:
-            zbuf = np.empty((min(OUTPUT_BLOCK, nt), f.T.shape[0]))
+            wbuf = np.empty((min(OUTPUT_BLOCK, nt) + 1, c_t.shape[0]))
             for i in range(i0, i1):
                 b = records[i]
                 totals[i] = _modal_core(
-                    f.pair_index, f.pair_coef, f.single_index, f.single_coef,
-                    self.p0[b], self.p1[b], self.loads[b], self.z0[b], zbuf, c_t, out[i],
+                    f.pair_coef, f.single_coef, self.p0t[b], self.p1t[b], self.loads[b], self.w0[b], wbuf,
+                    c_t, out[i], h, np.empty((0, 0)) if drift is None else drift[i],
                 )  # fmt: skip
 
         run_parallel(run, len(records))
-        return out, totals
+        return out, totals, drift
 
 
 def modal_run(
@@ -301,27 +324,31 @@ def modal_run(
     ``columns`` (m,): the columns of ``discrete``'s G0, G1 that the inputs are (default all, in order).
     """
     cols = np.arange(inputs.shape[2]) if columns is None else np.asarray(columns)
-    p0, p1, loads = [], [], []
+    order = work_order(form.pair_index, form.single_index)
+    t_inv = form.T_inv[order]
+    p0t, p1t, loads = [], [], []
     for b in range(inputs.shape[0]):
-        active = np.flatnonzero(np.any(inputs[b] != 0.0, axis=0))
-        p0.append(np.ascontiguousarray(form.T_inv @ discrete.G0[:, cols[active]]))
-        p1.append(np.ascontiguousarray(form.T_inv @ discrete.G1[:, cols[active]]))
-        loads.append(np.ascontiguousarray(inputs[b][:, active]))
-    z0 = np.stack([form.T_inv @ x0[b] for b in range(x0.shape[0])])
-    return ModalRun(form, tuple(p0), tuple(p1), tuple(loads), z0)
+        nonzero = np.any(inputs[b] != 0.0, axis=0)  # a record's own zero columns cost nothing
+        active = slice(None) if nonzero.all() else np.flatnonzero(nonzero)
+        p0t.append(np.ascontiguousarray((t_inv @ discrete.G0[:, cols[active]]).T))
+        p1t.append(np.ascontiguousarray((t_inv @ discrete.G1[:, cols[active]]).T))
+        loads.append(np.ascontiguousarray(inputs[b][:, active]))  # no copy when every column is kept
+    w0 = np.stack([t_inv @ x0[b] for b in range(x0.shape[0])])
+    return ModalRun(form, order, tuple(p0t), tuple(p1t), tuple(loads), w0)
 
 
 def modal_histories(form: ModalForm, discrete: DiscreteModel, inputs: FloatArray, x0: FloatArray) -> FloatArray:
     """Modal histories z (B, nt, N) with X = T z; inputs (B, nt, m), x0 (B, N)."""
-    run_ = modal_run(form, discrete, inputs, x0)
-    n_rec, nt = run_.shape
+    n_rec, nt = inputs.shape[:2]
     z = np.empty((n_rec, nt, form.T.shape[0]))
 
     def run(b0: int, b1: int) -> None:  # the compiled loop releases the GIL: records on threads
         for b in range(b0, b1):
+            active = np.flatnonzero(np.any(inputs[b] != 0.0, axis=0))
             advance_modal(
                 form.pair_index, form.pair_coef, form.single_index, form.single_coef,
-                run_.p0[b], run_.p1[b], run_.loads[b], run_.z0[b], z[b],
+                form.T_inv @ discrete.G0[:, active], form.T_inv @ discrete.G1[:, active],
+                np.ascontiguousarray(inputs[b][:, active]), form.T_inv @ x0[b], z[b],
             )  # fmt: skip
 
     run_parallel(run, n_rec)

@@ -6,15 +6,18 @@ neither imports the other's module for it.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import xarray as xr
 from numba import njit
 from xarray.backends import BackendArray
 from xarray.core import indexing
+from xarray.core.indexes import PandasIndex
 
 from vfcc._validation import FloatArray, positive_float
 from vfcc.budget import check_memory
@@ -23,7 +26,7 @@ from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.structure.model import StateSpace, StructureModel
 
 from .loads import Excitation
-from .modal import ModalRun
+from .modal import ModalRun, drift_rows
 
 #: Units of the Dataset variables.
 UNITS = {
@@ -125,15 +128,16 @@ def batch_loads(
         c0 + np.flatnonzero(np.any(values[:nt] != 0.0, axis=0)) for blocks in per_record for c0, values in blocks
     ]
     columns = np.unique(np.concatenate(nonzero)).astype(np.int64) if nonzero else np.zeros(0, dtype=np.int64)
-    position = {int(c): j for j, c in enumerate(columns)}
     loads = np.zeros((len(excitations), nt, columns.size))
     for b, blocks in enumerate(per_record):
         for c0, values in blocks:
             k = min(nt, values.shape[0])
-            for c in range(values.shape[1]):
-                j = position.get(c0 + c)
-                if j is not None:
-                    loads[b, :k, j] = values[:k, c]
+            kept = np.isin(c0 + np.arange(values.shape[1]), columns)  # the columns not zero in the batch
+            j = np.searchsorted(columns, c0 + np.flatnonzero(kept))  # where they go
+            if kept.all() and j[-1] - j[0] == j.size - 1:  # a block of adjacent columns: one copy
+                loads[b, :k, j[0] : j[-1] + 1] = values[:k]
+            elif j.size:
+                loads[b, :k, j] = values[:k, kept]
     return dt, columns, loads
 
 
@@ -182,12 +186,12 @@ def output_maps(model: StructureModel, state_space: StateSpace) -> OutputMaps:
 
 def drift_ratios(floor_displacement: FloatArray, heights: FloatArray) -> FloatArray:
     """Interstory drift ratios (x_s,i − x_s,i−1)/h_i (x_s,0 = 0: the ground) of (..., n) floor
-    displacements [m] and story heights h (n,) [m]."""
-    drift = np.empty_like(floor_displacement)
-    drift[..., 0] = floor_displacement[..., 0]
-    np.subtract(floor_displacement[..., 1:], floor_displacement[..., :-1], out=drift[..., 1:])
-    drift /= heights
-    return drift
+    displacements [m] and story heights h (n,) [m] (:func:`vfcc.simulate.modal.drift_rows`, one pass)."""
+    x = np.asarray(floor_displacement, dtype=float)
+    rows = x.reshape(-1, x.shape[-1])  # a view for the (record, time, floor) slices of the states
+    drift = np.empty(rows.shape)
+    drift_rows(rows, np.ascontiguousarray(heights, dtype=float), 0, rows.shape[0], drift)
+    return drift.reshape(x.shape)
 
 
 def _entries(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -267,7 +271,7 @@ class ModalOutputs:
         if self._whole is None:
             names = list(self.maps)
             stacked = np.vstack([self.maps[k][0] for k in names])
-            y, _ = self.run.outputs(stacked, range(self.run.shape[0]))
+            y, _, _ = self.run.outputs(stacked, range(self.run.shape[0]))
             bounds = np.cumsum([0] + [self.maps[k][0].shape[0] for k in names])
             self._whole = {}
             for k, lo, hi in zip(names, bounds[:-1], bounds[1:], strict=True):
@@ -281,7 +285,7 @@ class ModalOutputs:
     def part(self, name: str, records: np.ndarray, columns: np.ndarray) -> np.ndarray:
         """The history ``name`` of some records and columns only (len(records), nt, len(columns))."""
         c_map, u, d = self.maps[name]
-        y, _ = self.run.outputs(c_map[columns], list(records))
+        y, _, _ = self.run.outputs(c_map[columns], list(records))
         if u is not None and d is not None:
             y += np.matmul(u[records], d[columns].T)
         return y
@@ -338,7 +342,7 @@ def modal_response_dataset(
     n_rec, nt = run.shape
     select = np.zeros((n, 6 * n))
     select[np.arange(n), np.arange(n)] = 1.0
-    x_s, totals = run.outputs(select, range(n_rec))
+    x_s, totals, drift = run.outputs(select, range(n_rec), model.building.story_heights)
     if not np.isfinite(np.sum(totals)):
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
     maps = output_maps(model, state_space)
@@ -354,7 +358,6 @@ def modal_response_dataset(
             "cladding_velocity": (eye[n3 + n :], None, None),
         },
     )
-    drift = drift_ratios(x_s, model.building.story_heights)
     histories: dict[str, Any] = {"floor_displacement": x_s, "drift_ratio": drift}
     histories.update({name: _lazy(ModalHistory(later, name)) for name in later.maps})
     where = np.flatnonzero(columns == 0)
@@ -418,6 +421,71 @@ _HISTORY_DIMS = {
 }
 
 
+#: The model-specific coordinates of a response Dataset (floor, story, node; built once per model).
+_MODEL_COORDS: weakref.WeakKeyDictionary[StructureModel, xr.Coordinates] = weakref.WeakKeyDictionary()
+#: The time indexes of recent (steps, dt) (pandas indexes are immutable: Datasets may share them).
+_TIME_INDEXES: dict[tuple[int, float], PandasIndex] = {}
+
+
+def _model_coords(model: StructureModel) -> xr.Coordinates:
+    """The floor / story / node coordinates of ``model``'s Datasets, with the nodes' floor, panel and
+    elevation [m] (memoised per model; each Dataset gets its own copies of the variables)."""
+    coords = _MODEL_COORDS.get(model)
+    if coords is None:
+        n, nn = model.n, model.n_nodes
+        node_floor = np.empty(nn, dtype=int)
+        node_floor[0::2] = np.arange(n)  # floor index 0 = ground
+        node_floor[1::2] = np.arange(1, n + 1)
+        coords = xr.Coordinates({
+            "floor": np.arange(1, n + 1),
+            "story": np.arange(1, n + 1),
+            "node": np.arange(1, nn + 1),
+            "node_floor": ("node", node_floor),
+            "node_panel": ("node", np.repeat(np.arange(1, n + 1), 2)),
+            "node_elevation": ("node", np.asarray(model.node_elevations, dtype=float), {"units": "m"}),
+        })  # fmt: skip
+        _MODEL_COORDS[model] = coords
+    return coords
+
+
+def _time_index(nt: int, dt: float) -> PandasIndex:
+    """The index of the time coordinate k dt [s], k < nt (memoised for the last few (nt, dt))."""
+    key = (nt, dt)
+    index = _TIME_INDEXES.get(key)
+    if index is None:
+        if len(_TIME_INDEXES) >= 8:
+            _TIME_INDEXES.clear()
+        index = PandasIndex(pd.Index(np.arange(nt) * dt), "time")
+        index = _TIME_INDEXES[key] = index
+    return index
+
+
+def _coordinates(
+    model: StructureModel, nt: int, dt: float, names: Sequence[str], sources: Sequence[str]
+) -> xr.Coordinates:
+    """The coordinates of a response Dataset: record (its ``names`` and ``sources``, and the status
+    placeholders the validity checks fill in place, fresh for every Dataset), time, floor, story, node."""
+    n_rec = len(names)
+    record = xr.Variable("record", np.asarray(list(names)))
+    indexes: dict[str, Any] = {"record": PandasIndex.from_variables({"record": record}, options={})}
+    indexes["time"] = _time_index(nt, dt)
+    static = _model_coords(model)
+    indexes.update(static.xindexes)
+    variables: dict[str, xr.Variable] = {}
+    for index in indexes.values():
+        variables.update(index.create_variables())
+    variables["time"].attrs["units"] = UNITS["time"]
+    variables.update({str(k): v.copy(deep=False) for k, v in static.variables.items() if k not in indexes})
+    # filled in place by the validity checks (vfcc.simulate.validity.annotate); until then not valid.
+    # Object arrays of str: fastpath skips xarray's inference of object dtypes (the values are str).
+    variables["source"] = xr.Variable("record", np.asarray(list(sources)))
+    variables["status"] = xr.Variable("record", np.full(n_rec, UNCHECKED, dtype=object), fastpath=True)
+    reason = np.full(n_rec, "the validity checks have not run", dtype=object)
+    variables["status_reason"] = xr.Variable("record", reason, fastpath=True)
+    order = ("record", "time", "floor", "story", "node", "source", "node_floor", "node_panel", "node_elevation")
+    return xr.Coordinates({name: variables[name] for name in (*order, "status", "status_reason")}, indexes=indexes)
+
+
 def _assemble(
     model: StructureModel,
     histories: dict[str, Any],
@@ -428,46 +496,30 @@ def _assemble(
     variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None = None,
 ) -> xr.Dataset:
     """The response Dataset of (record, time, ...) ``histories``, the ground acceleration (B, nt) and
-    further ``variables`` (name → (dims, values))."""
-    n, nn = model.n, model.n_nodes
-    n_rec, nt = a_g.shape
-    node_floor = np.empty(nn, dtype=int)
-    node_floor[0::2] = np.arange(n)  # floor index 0 = ground
-    node_floor[1::2] = np.arange(1, n + 1)
-    coords = {
-        "record": list(names),
-        "time": np.arange(nt) * dt,
-        "floor": np.arange(1, n + 1),
-        "story": np.arange(1, n + 1),
-        "node": np.arange(1, nn + 1),
-        "source": ("record", list(sources)),
-        "node_floor": ("node", node_floor),
-        "node_panel": ("node", np.repeat(np.arange(1, n + 1), 2)),
-        "node_elevation": ("node", model.node_elevations),
-        # filled in place by the validity checks (vfcc.simulate.validity.annotate); until then not valid
-        "status": ("record", np.full(n_rec, UNCHECKED, dtype=object)),
-        "status_reason": ("record", np.full(n_rec, "the validity checks have not run", dtype=object)),
-    }
-    data: dict[str, Any] = {
-        name: (("record", "time", _HISTORY_DIMS[name]), values) for name, values in histories.items()
-    }
-    data["ground_acceleration"] = (("record", "time"), a_g)
-    data.update(variables or {})
-    ds = xr.Dataset(data, coords=coords)
-    for name, var in ds.variables.items():
-        if name in UNITS:
-            var.attrs["units"] = UNITS[name]
+    further ``variables`` (name → (dims, values)): built once from prepared variables and coordinates."""
+    n = model.n
+    nt = a_g.shape[1]
+    data: dict[str, xr.Variable] = {}
+
+    def add(name: str, dims: tuple[str, ...], values: Any) -> None:
+        attrs = {"units": UNITS[name]} if name in UNITS else {}
         if name in _DESCRIPTIONS:
-            var.attrs["long_name"] = _DESCRIPTIONS[name]
-    ds["node_elevation"].attrs["units"] = "m"
-    ds.attrs.update(
-        building=model.building.name,
-        n_stories=n,
-        dt=dt,
-        panel_mass=model.panel_mass,
-        connection=model.connection.label,
-        integrator="exact matrix exponential; first-order hold for loads, zero-order hold for device forces",
-        status=UNCHECKED,
-        status_reason="the validity checks have not run",
-    )
-    return ds
+            attrs["long_name"] = _DESCRIPTIONS[name]
+        data[name] = xr.Variable(dims, values, attrs)
+
+    for name, values in histories.items():
+        add(name, ("record", "time", _HISTORY_DIMS[name]), values)
+    add("ground_acceleration", ("record", "time"), a_g)
+    for name, (dims, values) in (variables or {}).items():
+        add(name, dims, values)
+    attrs = {
+        "building": model.building.name,
+        "n_stories": n,
+        "dt": dt,
+        "panel_mass": model.panel_mass,
+        "connection": model.connection.label,
+        "integrator": "exact matrix exponential; first-order hold for loads, zero-order hold for device forces",
+        "status": UNCHECKED,
+        "status_reason": "the validity checks have not run",
+    }
+    return xr.Dataset(data, coords=_coordinates(model, nt, dt, names, sources), attrs=attrs)
