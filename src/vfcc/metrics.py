@@ -76,36 +76,62 @@ PROFILE_VARIABLES: dict[str, tuple[str, str]] = {
 }
 
 
-def _abs_max(x: np.ndarray, axes: tuple[int, ...]) -> np.ndarray:
-    """max |x| over ``axes`` as max(max x, −min x): exact, without a temporary |x| array."""
-    return np.asarray(np.maximum(x.max(axis=axes), -x.min(axis=axes)), dtype=float)
+@njit(cache=True, nogil=True)
+def _abs_peaks(values: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """max_t |values[b, t, j]| for every record b and column j, in one pass (no temporaries, any layout;
+    a NaN propagates)."""
+    n_rec, n_t, n_col = values.shape
+    out = np.zeros((n_rec, n_col))
+    for b in range(n_rec):
+        for t in range(n_t):
+            for j in range(n_col):
+                a = abs(values[b, t, j])
+                if a > out[b, j] or a != a:
+                    out[b, j] = a
+    return out
+
+
+def time_peaks(ds: xr.Dataset, variable: str) -> np.ndarray:
+    """(record, column) peaks max_t |variable| of a (record, time[, column]) variable over every step:
+    from ``<variable>_peak`` when the histories are kept only every k-th step, else one pass."""
+    name = peak_name(variable)
+    if name in ds:
+        return np.asarray(ds[name].transpose("record", ...).values, dtype=float)
+    x = record_time_values(ds, variable)
+    return _abs_peaks(x.reshape(*x.shape[:2], -1))
+
+
+def peak_and_profile_values(ds: xr.Dataset) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """(:func:`peak_values`, :func:`peak_profile_values`) from one pass over each variable: the
+    profiles' maxima are the peaks."""
+    for var, _ in PROFILE_VARIABLES.values():
+        if peak_name(var) not in ds:
+            _require(ds, var)
+    columns = {var: time_peaks(ds, var) for var in PEAK_VARIABLES.values() if var in ds}
+    n_rec = ds.sizes.get("record", 1)
+    peaks = {
+        name: columns[var].max(axis=1) if var in columns else np.full(n_rec, np.nan)
+        for name, var in PEAK_VARIABLES.items()
+    }
+    return peaks, {name: columns[var] for name, (var, _) in PROFILE_VARIABLES.items()}
 
 
 def peak_values(ds: xr.Dataset) -> dict[str, np.ndarray]:
     """Every peak of :data:`PEAK_VARIABLES` as a plain array, one value per record (NaN when absent)."""
-    out: dict[str, np.ndarray] = {}
-    for name, var in PEAK_VARIABLES.items():
-        if var not in ds:
-            out[name] = np.full(ds.sizes.get("record", 1), np.nan)
-            continue
-        x = ds[var].transpose("record", ...).values
-        kept = _time_peaks(ds, var)
-        if kept is not None:
-            x = kept
-        out[name] = _abs_max(x, tuple(range(1, x.ndim)))
-    return out
+    n_rec = ds.sizes.get("record", 1)
+    return {
+        name: time_peaks(ds, var).max(axis=1) if var in ds else np.full(n_rec, np.nan)
+        for name, var in PEAK_VARIABLES.items()
+    }
 
 
 def peak_profile_values(ds: xr.Dataset) -> dict[str, np.ndarray]:
     """Peak |value| over time per story / floor / node (record, n) of :data:`PROFILE_VARIABLES`."""
     out: dict[str, np.ndarray] = {}
-    for name, (var, dim) in PROFILE_VARIABLES.items():
-        kept = _time_peaks(ds, var)
-        if kept is not None:
-            out[name] = np.asarray(kept, dtype=float)
-            continue
-        x = _require(ds, var).transpose("record", "time", dim).values
-        out[name] = _abs_max(x, (1,))
+    for name, (var, _) in PROFILE_VARIABLES.items():
+        if peak_name(var) not in ds:
+            _require(ds, var)
+        out[name] = time_peaks(ds, var)
     return out
 
 

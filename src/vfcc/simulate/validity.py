@@ -43,10 +43,9 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 import xarray as xr
-from numba import njit
 
 from vfcc.errors import InvalidResultError
-from vfcc.metrics import energy_balance, peak_name, record_time_values
+from vfcc.metrics import energy_balance, time_peaks
 
 if TYPE_CHECKING:
     from vfcc.devices.connectors import DeviceSet
@@ -116,26 +115,9 @@ def shortest_period(model: StructureModel) -> float:
     return _SHORTEST_PERIOD[model]
 
 
-@njit(cache=True, nogil=True)
-def _abs_peaks(values: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
-    """max_t |values[b, t, j]| for every record b and column j, in one pass (no temporaries)."""
-    n_rec, n_t, n_col = values.shape
-    out = np.zeros((n_rec, n_col))
-    for b in range(n_rec):
-        for t in range(n_t):
-            for j in range(n_col):
-                a = abs(values[b, t, j])
-                if a > out[b, j] or a != a:  # a NaN propagates
-                    out[b, j] = a
-    return out
-
-
 def _peaks_of(ds: xr.Dataset, name: str) -> np.ndarray:
-    """(record, column) peaks |·| of the (record, time, column) variable ``name`` (over every step: from
-    ``<name>_peak`` when the histories are kept only every k-th step)."""
-    if peak_name(name) in ds:
-        return np.asarray(ds[peak_name(name)].transpose("record", ...).values, dtype=float)
-    return _abs_peaks(np.ascontiguousarray(record_time_values(ds, name)))
+    """(record, column) peaks |·| of the (record, time, column) variable ``name`` over every step."""
+    return time_peaks(ds, name)
 
 
 def _worst(findings: list[tuple[str, str]]) -> Validity:
