@@ -11,6 +11,9 @@ records folder is absent), each timed in wall time (``perf_counter``) and CPU ti
 - ``linear``: the whole ``simulate`` call of the uncontrolled linear model (modal; goal ≤ 8 ms), and
   ``linear + read all``: the call plus reading every (record, time, ...) history of the Dataset (the
   linear histories other than the floor displacements and drifts are computed when first read);
+- ``wind 600 s``: the whole ``simulate`` call of the uncontrolled sac20 under the study's 600-s wind
+  field (``StudyConfig`` defaults: dt = 2 ms, 300 001 steps, 20 floor loads, from the static
+  deflection; the linear modal path with many load columns), timed on every third repeat;
 - ``lqr``: the whole ``simulate`` call of ``paper_case("sac20", "lqr")`` under the record × 1.64, with and
   without the energy histories, and ``lqr loop``: the compiled loop alone
   (:func:`vfcc.simulate._nonlinear.simulate_devices_compiled`, one thread, same inputs); the overhead is
@@ -37,6 +40,7 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 HISTORIES = ("floor_displacement", "drift_ratio", "floor_acceleration", "cladding_displacement", "cladding_velocity")
 DT, DURATION, SCALE = 0.005, 60.0, 1.64
+CASES = ("linear", "linear + read all", "wind 600 s", "lqr", "lqr energy=False", "lqr loop")
 
 
 def _worker(repeat: int) -> dict[str, list[float]]:
@@ -46,8 +50,11 @@ def _worker(repeat: int) -> dict[str, list[float]]:
     sys.path.insert(0, str(HERE))
     from _record import DEFAULT_RECORDS, ground_motion
     from vfcc.control.cases import paper_case
+    from vfcc.hazards.excitations import static_wind_state, wind_excitation
     from vfcc.simulate import Excitation, discretize, simulate
     from vfcc.simulate._nonlinear import simulate_devices_compiled
+    from vfcc.structure import get_preset
+    from vfcc.study.runner import StudyConfig
 
     ag, _ = ground_motion(DEFAULT_RECORDS if DEFAULT_RECORDS.exists() else None, DT, DURATION)
     linear = paper_case("sac20", "un").model
@@ -63,6 +70,13 @@ def _worker(repeat: int) -> dict[str, list[float]]:
     kw = {"devices": lqr.devices, "controller": lqr.controller}
     loop_args = (lqr.model, disc, inputs, x0, lqr.devices, lqr.controller)
 
+    cfg = StudyConfig()
+    wind, mean = wind_excitation(
+        cfg.wind_site, linear, get_preset("sac20").paper.drag_coefficient, duration=cfg.wind_duration,
+        dt=cfg.wind_dt, seed=cfg.wind_seed, field_dt=cfg.wind_field_dt,
+    )  # fmt: skip
+    wind_x0 = static_wind_state(linear, mean)
+
     def read_all() -> None:
         ds = simulate(linear, exc)
         for name in HISTORIES:
@@ -74,12 +88,15 @@ def _worker(repeat: int) -> dict[str, list[float]]:
         "lqr": lambda: simulate(lqr.model, exc_lqr, **kw),
         "lqr energy=False": lambda: simulate(lqr.model, exc_lqr, energy=False, **kw),
         "lqr loop": lambda: simulate_devices_compiled(*loop_args, threads=1),
+        "wind 600 s": lambda: simulate(linear, wind, initial_state=wind_x0),
     }
     for fn in cases.values():  # compile, fill the caches
         fn()
     out: dict[str, list[float]] = {}
-    for _ in range(repeat):
+    for i in range(repeat):
         for name, fn in cases.items():
+            if name == "wind 600 s" and i % 3:
+                continue
             w0, c0 = time.perf_counter(), time.thread_time()
             fn()
             out.setdefault(f"{name} wall", []).append(time.perf_counter() - w0)
@@ -131,7 +148,7 @@ def main() -> None:
     print("| tree | case | wall best [ms] | wall median [ms] | CPU best [ms] |")
     print("|---|---|---:|---:|---:|")
     for tree in trees:
-        for case in ("linear", "linear + read all", "lqr", "lqr energy=False", "lqr loop"):
+        for case in CASES:
             print(f"| {tree} | {case} | {1e3 * best(tree, case + ' wall'):.1f} | {1e3 * med(tree, case + ' wall'):.1f} "
                   f"| {1e3 * best(tree, case + ' cpu'):.1f} |")  # fmt: skip
         for kind in ("wall", "cpu"):
@@ -142,7 +159,7 @@ def main() -> None:
             print(f"{tree}: LQR whole − loop ({kind}): {1e3 * over:.1f} ms; without energies {1e3 * over_ne:.1f} ms")
         rec.ratio(f"{tree}: linear whole call / 8 ms (cpu)", best(tree, "linear cpu") / 0.008, "≤ 1")
     if "before" in trees:
-        for case in ("linear", "linear + read all", "lqr", "lqr energy=False", "lqr loop"):
+        for case in CASES:
             for kind in ("wall", "cpu"):
                 ratio = best("before", f"{case} {kind}") / best("now", f"{case} {kind}")
                 rec.ratio(f"before / now: {case} ({kind}, best)", ratio)
