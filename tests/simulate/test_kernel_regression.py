@@ -145,6 +145,36 @@ def test_lockstep_groups_equal_the_numpy_twin(case: str) -> None:
             assert float(np.abs(a[r] - b[r]).max()) <= 1e-6 * peak
 
 
+@pytest.mark.parametrize(("case", "n_records"), [("mhf", 17), ("lqr", 34)])
+def test_large_lockstep_groups_equal_the_one_record_loop(case: str, n_records: int) -> None:
+    """Batches of 17 and 34 records run in groups of 8 and 16 lanes (with a padded last group): each
+    record equals the one-record loop (itself checked against the numpy twin above) up to the
+    summation order of the products; MHF carries a controller state per lane, the strongest records
+    hit the bumpers."""
+    setup = paper_case("sac9", case, gap=0.02)  # small gap: the bumpers engage
+    model = setup.model
+    base = _earthquake(41, duration=1.5)
+    recs = [
+        Excitation(dt=base.dt, ground_acceleration=(0.2 + 0.15 * i) * base.ground_acceleration, name=f"x{i}")
+        for i in range(n_records)
+    ]
+    dt, inputs = _batch_inputs(model, recs, None)
+    active = np.any(inputs != 0.0, axis=(0, 1))
+    disc = discretize(model.state_space(), dt, active_inputs=active, include_devices=True)
+    x0 = np.zeros((n_records, 6 * model.n))
+    args = (model, disc, inputs, x0, setup.devices, setup.controller)
+    assert sk.lockstep_group(n_records) == (8 if n_records < 32 else 16)
+    got = simulate_devices_compiled(*args, threads=2, lockstep=True)
+    ref = simulate_devices_compiled(*args, threads=1, lockstep=False)
+    assert float(np.abs(ref[3]).max()) > 0.0  # some record is in contact
+    # states, forces, indentations; not the commands: a clipped law switches where F_req ẋ_c changes
+    # sign, and a round-off difference there moves one command sample (the forces follow continuously)
+    for i in (0, 1, 3):
+        for r in range(n_records):
+            peak = float(np.abs(ref[i][r]).max())
+            assert float(np.abs(got[i][r] - ref[i][r]).max()) <= 1e-6 * peak
+
+
 def test_lockstep_result_of_a_record_does_not_depend_on_the_batch_or_the_threads() -> None:
     setup = paper_case("sac9", "lqr")
     model = setup.model

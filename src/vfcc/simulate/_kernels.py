@@ -368,43 +368,60 @@ def nonlinear_kernel(
                 w[state_pos[i]] = sn[i]
 
 
-#: Records advanced together by :func:`nonlinear_kernel_lockstep` (one matrix-matrix product per step).
-LOCKSTEP_GROUP = 4
+def lockstep_group(n_rec: int) -> int:
+    """Records advanced together by :func:`nonlinear_kernel_lockstep` in a batch of ``n_rec``.
+
+    Larger groups load each coefficient of the step once for more records and give the device passes
+    longer lanes (``benchmarks/bench_batch.py`` times the loop with groups of 4, 8 and 16), but a batch
+    must still split into at least two groups to keep two threads busy. The group depends on the batch size only, never on the thread count, so
+    that a record's result does not depend on the threads.
+    """
+    if n_rec >= 32:
+        return 16
+    if n_rec >= 16:
+        return 8
+    return 4
 
 
 @njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
 def nonlinear_kernel_lockstep(
-    step_full: FloatArray,
+    step_t: FloatArray,
     layout: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     read_index: np.ndarray,
-    ctrl_full: FloatArray,
+    ctrl_t: FloatArray,
     u: FloatArray,
     s0: FloatArray,
     kind: int,
-    ctrl_params: FloatArray,
+    lane_params: FloatArray,
     device_state: FloatArray,
-    nodes: FloatArray,
+    lane_nodes: FloatArray,
     decay: bool,
-    bump: FloatArray,
-    has_bump: np.ndarray,
-    limits: FloatArray,
+    lane_bump: FloatArray,
+    lane_has_bump: np.ndarray,
+    lane_limits: FloatArray,
     dt: float,
     states: FloatArray,
     forces: FloatArray,
     commands: FloatArray,
     indents: FloatArray,
 ) -> None:  # pragma: no cover
-    """:func:`nonlinear_kernel` for groups of :data:`LOCKSTEP_GROUP` records advanced together.
+    """:func:`nonlinear_kernel` for groups of records advanced together (:func:`lockstep_group`).
 
-    The same step, the same device laws and controllers (all kinds but LQG), in physical coordinates;
-    per step the working vectors of a group are the columns of W (size × G) and the step is one
-    matrix-matrix product S_{k+1} = ``step_full`` W (BLAS dgemm: each coefficient is loaded once for the
-    group), the controller read-out one more (Q = ``ctrl_full`` S_k). ``step_full`` is the dense
-    [Φ | Γ_f | G0 | G1] with its columns at the working-vector positions of ``layout`` (nothing dropped),
-    ``ctrl_full`` the dense read-out (r × 6n, r = 0 without one). A short last group is padded with
-    zero columns, whose device passes are skipped. Each record's column is computed by the same
-    arithmetic wherever it sits in its group, so the result of a record does not depend on the batch
-    split among threads; it differs from the one-record loop only by the summation order (round-off).
+    The same step, the same device laws and controllers (all kinds but LQG), in physical coordinates.
+    Per step the working vectors of a group are the rows of W (G × size) and the step is one
+    matrix-matrix product S_{k+1} = W ``step_t`` (BLAS dgemm: each coefficient is loaded once for the
+    group), the controller read-out one more (Q = S_k ``ctrl_t``). ``step_t`` is the dense
+    [Φ | Γ_f | G0 | G1]ᵀ with its rows at the working-vector positions of ``layout`` (nothing dropped),
+    ``ctrl_t`` the dense read-out transposed (6n × nc, or 6n × 0 without one).
+
+    The device passes run once per step over the G·nc lanes of the group (lane g·nc + j is node j of
+    the group's record g): ``lane_nodes``, ``lane_params``, ``lane_bump``, ``lane_has_bump`` and
+    ``lane_limits`` are the node tables repeated G times along the nodes (G = ``lane_nodes.shape[1]``
+    / nc), and a controller state of r·nc values per record is held as r blocks of G·nc lanes. A short
+    last group's missing records are lanes at rest that are never stored. Each lane follows the
+    per-node arithmetic of the one-record loop, and each record's row of a product is computed the
+    same wherever it sits in its group, so the result of a record does not depend on the batch split
+    among threads; it differs from the one-record loop only by the summation order of the products.
 
     Shapes as :func:`nonlinear_kernel` (``device_state`` too): u (B, nt, m), s0 (B, N); states (B, nt, N),
     the rest (B, nt, nc).
@@ -412,64 +429,92 @@ def nonlinear_kernel_lockstep(
     n_rec, nt, m = u.shape
     n_s = s0.shape[1]
     nc = forces.shape[2]
-    group = LOCKSTEP_GROUP
+    group = lane_nodes.shape[1] // nc
+    lanes = group * nc
     state_pos, force_pos, u0_pos, u1_pos = layout
-    n_q = ctrl_full.shape[0]
-    w = np.zeros((step_full.shape[1], group))
-    s = np.zeros((n_s, group))
-    q_all = np.zeros((max(n_q, 1), group))
-    y = np.empty(2 * nc)
-    q = np.zeros(max(n_q, nc))
-    z = np.empty((group, nc))
-    level = np.empty((group, nc))
-    v_imp = np.empty((group, nc))
-    cstate = np.empty((group, device_state.shape[1] - 3 * nc))
-    xc = y[:nc]
-    vc = y[nc:]
+    n_q = ctrl_t.shape[1]
+    n_cs = device_state.shape[1] - 3 * nc
+    w = np.zeros((group, step_t.shape[0]))
+    s = np.zeros((group, n_s))
+    q = np.zeros((group, nc))
+    q_lanes = q.reshape(lanes)
+    xc = np.zeros(lanes)
+    vc = np.zeros(lanes)
+    command = np.zeros(lanes)
+    force = np.zeros(lanes)
+    indent = np.zeros(lanes)
+    z = np.zeros(lanes)
+    level = np.zeros(lanes)
+    v_imp = np.zeros(lanes)
+    cstate = np.zeros(n_cs * group)
     for b0 in range(0, n_rec, group):
         ng = min(group, n_rec - b0)
         w[:] = 0.0
         s[:] = 0.0
+        for g in range(group):  # every lane starts at rest (the missing records stay there)
+            dev = device_state[b0 + min(g, ng - 1)]
+            for j in range(nc):
+                z[g * nc + j] = dev[j] if g < ng else 0.0
+                level[g * nc + j] = dev[nc + j]
+                v_imp[g * nc + j] = dev[2 * nc + j] if g < ng else 0.0
+            for r in range(n_cs // nc):
+                for j in range(nc):
+                    cstate[r * lanes + g * nc + j] = dev[3 * nc + r * nc + j] if g < ng else 0.0
         for g in range(ng):
-            dev = device_state[b0 + g]
-            z[g] = dev[:nc]
-            level[g] = dev[nc : 2 * nc]
-            v_imp[g] = dev[2 * nc : 3 * nc]
-            cstate[g] = dev[3 * nc :]
             for i in range(n_s):
-                s[i, g] = s0[b0 + g, i]
-                w[state_pos[i], g] = s0[b0 + g, i]
+                s[g, i] = s0[b0 + g, i]
+                w[g, state_pos[i]] = s0[b0 + g, i]
             states[b0 + g, 0] = s0[b0 + g]
         for k in range(nt):
             if n_q > 0:
-                np.dot(ctrl_full, s, q_all)
+                np.dot(s, ctrl_t, q)
+            for g in range(group):
+                for j in range(nc):
+                    xc[g * nc + j] = s[g, read_index[j]]
+                    vc[g * nc + j] = s[g, read_index[nc + j]]
+            if k == nt - 1:  # the state a continued run starts from
+                _store_lanes(z, level, v_imp, cstate, nc, ng, device_state[b0 : b0 + ng])
+            dkn.controller_commands(kind, q_lanes, vc, lane_nodes, lane_params, cstate, dt, command)
+            dkn.friction_pass(vc, command, lane_nodes, decay, dt, z, level, force)
+            dkn.bumper_pass(xc, vc, lane_bump, lane_has_bump, lane_limits, v_imp, force, indent)
             for g in range(ng):
                 b = b0 + g
-                if k == nt - 1:
-                    _store_device_state(z[g], level[g], v_imp[g], cstate[g], device_state[b])
-                sk = states[b, k]
-                for j in range(2 * nc):
-                    y[j] = sk[read_index[j]]
-                for j in range(n_q):
-                    q[j] = q_all[j, g]
-                fk = forces[b, k]
-                dkn.controller_commands(kind, q, vc, nodes, ctrl_params, cstate[g], dt, commands[b, k])
-                dkn.friction_pass(vc, commands[b, k], nodes, decay, dt, z[g], level[g], fk)
-                dkn.bumper_pass(xc, vc, bump, has_bump, limits, v_imp[g], fk, indents[b, k])
-                if k < nt - 1:
-                    for j in range(nc):
-                        w[force_pos[j], g] = fk[j]
-                    for c in range(m):
-                        w[u0_pos[c], g] = u[b, k, c]
-                        w[u1_pos[c], g] = u[b, k + 1, c]
+                for j in range(nc):
+                    commands[b, k, j] = command[g * nc + j]
+                    forces[b, k, j] = force[g * nc + j]
+                    indents[b, k, j] = indent[g * nc + j]
             if k == nt - 1:
                 break
-            np.dot(step_full, w, s)
+            for g in range(ng):
+                b = b0 + g
+                for j in range(nc):
+                    w[g, force_pos[j]] = force[g * nc + j]
+                for c in range(m):
+                    w[g, u0_pos[c]] = u[b, k, c]
+                    w[g, u1_pos[c]] = u[b, k + 1, c]
+            np.dot(w, step_t, s)
             for g in range(ng):
                 sn = states[b0 + g, k + 1]
                 for i in range(n_s):
-                    sn[i] = s[i, g]
-                    w[state_pos[i], g] = s[i, g]
+                    sn[i] = s[g, i]
+                    w[g, state_pos[i]] = s[g, i]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _store_lanes(
+    z: FloatArray, level: FloatArray, v_imp: FloatArray, cstate: FloatArray, nc: int, ng: int, out: FloatArray
+) -> None:  # pragma: no cover
+    """The lanes' device and controller states into the records' ``device_state`` rows (the inverse
+    of the lane layout of :func:`nonlinear_kernel_lockstep`)."""
+    lanes = z.shape[0]
+    for g in range(ng):
+        for j in range(nc):
+            out[g, j] = z[g * nc + j]
+            out[g, nc + j] = level[g * nc + j]
+            out[g, 2 * nc + j] = v_imp[g * nc + j]
+        for r in range((out.shape[1] - 3 * nc) // nc):
+            for j in range(nc):
+                out[g, 3 * nc + r * nc + j] = cstate[r * lanes + g * nc + j]
 
 
 # ---------------------------------------------------------------------------------------------------

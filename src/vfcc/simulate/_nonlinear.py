@@ -177,7 +177,7 @@ class _LoopMaps:
     :func:`vfcc.simulate._kernels.nonlinear_kernel`)."""
 
     step: _kernels.Segmented  # s_{k+1} = step · w_k
-    step_full: FloatArray  # the dense step over w (physical coordinates; lockstep groups), else empty
+    step_t: FloatArray  # the dense step over w, transposed (physical coordinates; lockstep groups), else empty
     layout: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # positions in w of s, F, u_k, u_{k+1}
     read_index: np.ndarray  # indices in s of [x_c; ẋ_c] (physical coordinates), else empty
     read: _kernels.Segmented  # [x_c; ẋ_c] = read · s (modal coordinates)
@@ -237,7 +237,7 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         read_index = np.concatenate([n + np.arange(nc), 4 * n + np.arange(nc)]).astype(np.int64)
         read = _kernels.segmented(np.zeros((0, n_s)))
         to_loop, state_scale = np.eye(n_s), scale[:n_s]
-        step_full = step_dense
+        step_t = np.ascontiguousarray(step_dense.T)
     else:
         d = np.zeros((n_s, n_s))
         for p, i in enumerate(form.pair_index):
@@ -249,14 +249,14 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         read_index = np.zeros(0, dtype=np.int64)
         read = _kernels.segmented(select @ form.T, tolerance=0.0)
         to_loop, state_scale = form.T, np.ones(n_s)
-        step_full = np.zeros((0, size))
+        step_t = np.zeros((size, 0))
     layout = (
         np.ascontiguousarray(position[:n_s]),
         np.ascontiguousarray(position[n_s : n_s + nc]),
         np.ascontiguousarray(position[n_s + nc : n_s + nc + m]),
         np.ascontiguousarray(position[n_s + nc + m :]),
     )
-    out = _LoopMaps(step, step_full, layout, read_index, read, to_loop, state_scale, size)
+    out = _LoopMaps(step, step_t, layout, read_index, read, to_loop, state_scale, size)
     discrete._cache[key] = out
     return out
 
@@ -301,7 +301,7 @@ def simulate_devices_compiled(
     ``threads`` threads (default :func:`vfcc.simulate._kernels.thread_count`).
 
     ``lockstep`` (default: when there are several records, physical coordinates and no LQG estimator)
-    advances the records in groups of :data:`vfcc.simulate._kernels.LOCKSTEP_GROUP` with one
+    advances the records in groups (:func:`vfcc.simulate._kernels.lockstep_group`) with one
     matrix-matrix product per step (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`); the
     groups are fixed by the record index, so the results do not depend on ``threads``.
 
@@ -358,18 +358,8 @@ def simulate_devices_compiled(
     if lockstep and (form is not None or lqg):
         raise InvalidInputError("lockstep", lockstep, "False with modal coordinates or an LQG estimator")
     if lockstep:
-        group = _kernels.LOCKSTEP_GROUP
-        q_full = np.ascontiguousarray(controller_arrays(controller, n_s)[0])
-
-        def run_groups(g0: int, g1: int) -> None:
-            b0, b1 = g0 * group, min(g1 * group, n_rec)
-            _kernels.nonlinear_kernel_lockstep(
-                maps.step_full, maps.layout, maps.read_index, q_full, u[b0:b1], s0[b0:b1], controller.code,
-                params, device_state[b0:b1], nodes, decay, bump, has_b, limits, discrete.dt,
-                states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
-            )  # fmt: skip
-
-        _kernels.run_parallel(run_groups, -(-n_rec // group), threads)
+        _run_lockstep(maps, controller, (u, s0, params, device_state, discrete.dt, threads),
+                      (nodes, decay, bump, has_b, limits), (states, forces, commands, indents))  # fmt: skip
         return states, forces, commands, indents
 
     def run(b0: int, b1: int) -> None:
@@ -386,6 +376,39 @@ def simulate_devices_compiled(
         for b in range(n_rec):
             states[b] = states[b] @ form.T.T
     return states, forces, commands, indents
+
+
+def _run_lockstep(
+    maps: _LoopMaps,
+    controller: Controller,
+    run: tuple[FloatArray, FloatArray, FloatArray, FloatArray, float, int | None],
+    tables: tuple[FloatArray, bool, FloatArray, np.ndarray, FloatArray],
+    outputs: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+) -> None:
+    """The records of ``run`` = (u, s0, controller parameters, device_state, dt, threads) in lockstep
+    groups (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`), the groups shared among threads.
+
+    The node ``tables`` (nodes, decay, bumpers, has_bumper, contact limits) are repeated once per record
+    of a group (the kernel's lanes)."""
+    u, s0, params, device_state, dt, threads = run
+    nodes, decay, bump, has_b, limits = tables
+    states, forces, commands, indents = outputs
+    n_rec, nc = u.shape[0], forces.shape[2]
+    group = _kernels.lockstep_group(n_rec)
+    ctrl_t = np.ascontiguousarray(controller_arrays(controller, states.shape[2])[0].T)
+    lane = (np.tile(nodes, (1, group)), np.tile(params, (1, group)), np.tile(bump, (group, 1)),
+            np.tile(has_b, group), np.tile(limits, (1, group)))  # fmt: skip
+
+    def run_groups(g0: int, g1: int) -> None:
+        b0, b1 = g0 * group, min(g1 * group, n_rec)
+        _kernels.nonlinear_kernel_lockstep(
+            maps.step_t, maps.layout, maps.read_index, ctrl_t, u[b0:b1], s0[b0:b1], controller.code,
+            lane[1], device_state[b0:b1], lane[0], decay, lane[2], lane[3], lane[4], dt,
+            states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
+        )  # fmt: skip
+
+    assert ctrl_t.shape[1] in (0, nc) and (device_state.shape[1] - 3 * nc) % nc == 0
+    _kernels.run_parallel(run_groups, -(-n_rec // group), threads)
 
 
 def simulate_devices_numpy(
