@@ -373,8 +373,8 @@ def lockstep_group(n_rec: int) -> int:
 
     Larger groups load each coefficient of the step once for more records and give the device passes
     longer lanes (``benchmarks/bench_batch.py`` times the loop with groups of 4, 8 and 16), but a batch
-    must still split into at least two groups to keep two threads busy. The group depends on the batch size only, never on the thread count, so
-    that a record's result does not depend on the threads.
+    must still split into at least two groups to keep two threads busy. The group depends on the batch
+    size only, never on the thread count, so that a record's result does not depend on the threads.
     """
     if n_rec >= 32:
         return 16
