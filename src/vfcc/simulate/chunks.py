@@ -104,9 +104,10 @@ def simulate_decimated(
     discrete = discretize(model.state_space(), dt, active_inputs=run.active, include_devices=True)
     carry = _kernels.device_state0(n_rec, _initial_levels(devices, ctrl), controller_arrays(ctrl, n_s)[2])
     noise = _Estimation(model, ctrl, dt, run.active, (n_rec, nt)).noise
-    pieces: list[xr.Dataset] = []
+    kept: dict[str, list[np.ndarray]] = {}
     peaks: dict[str, np.ndarray] = {}
-    offsets: dict[str, xr.DataArray] = {}
+    offsets: dict[str, np.ndarray] = {}
+    template: xr.Dataset | None = None
     bounds = _chunk_bounds(nt, keep, chunk)
     for index, (k0, k1) in enumerate(bounds):
         part = np.ascontiguousarray(inputs[:, k0 : k1 + 1])
@@ -116,26 +117,60 @@ def simulate_decimated(
         )  # fmt: skip
         ds = _device_dataset(model, out, part, run, batch, devices, energy=energy)  # diverged: SimulationError
         x = out[0][:, -1].copy()
-        for name in _CUMULATIVE:  # each chunk's sums start at 0: continue the previous ones
-            if name in ds:
-                if name in offsets:
-                    ds[name] = ds[name] + offsets[name]
-                offsets[name] = ds[name].isel(time=-1, drop=True)
-        for name, dim in PEAK_HISTORIES.items():
-            values = np.abs(ds[name].transpose("record", "time", dim).values).max(axis=1)
-            peaks[name] = np.maximum(peaks[name], values) if name in peaks else values
+        template = ds if template is None else template
         last = index == len(bounds) - 1
         rows = np.arange(0, (k1 - k0 + 1) if last else (k1 - k0), keep)
-        piece = ds.isel(time=rows)
-        pieces.append(piece.assign_coords(time=(k0 + rows) * dt))
-    result = xr.concat(pieces, dim="time", data_vars="minimal", coords="minimal", compat="override")
+        _keep_chunk(ds, rows, kept, peaks, offsets)
+    assert template is not None
+    result = _assemble(template, kept, np.arange(0, nt, keep) * dt)
     for name, dim in PEAK_HISTORIES.items():
-        values = peaks[name]
-        result[peak_name(name)] = (("record", dim), values)
+        result[peak_name(name)] = (("record", dim), peaks[name])
         result[peak_name(name)].attrs.update(
             units=result[name].attrs.get("units", ""),
             long_name=f"max over every step of |{name}|",
         )
-    _label(result, devices, ctrl)  # (the continued energy sums lost their attributes)
+    _label(result, devices, ctrl)
     result.attrs.update(keep_every=keep, history_dt=keep * dt)
     return result
+
+
+def _keep_chunk(
+    ds: xr.Dataset,
+    rows: np.ndarray,
+    kept: dict[str, list[np.ndarray]],
+    peaks: dict[str, np.ndarray],
+    offsets: dict[str, np.ndarray],
+) -> None:
+    """Of one chunk's Dataset: the ``rows`` (steps) of every history into ``kept``, the running peaks of
+    :data:`PEAK_HISTORIES` over every step (record, dim) into ``peaks``, and the cumulative energies
+    continued from the previous chunk's last values (``offsets``)."""
+    for name, var in ds.data_vars.items():
+        if "time" not in var.dims:
+            continue
+        axis = var.dims.index("time")
+        values = var.values
+        if name in _CUMULATIVE:  # each chunk's sums start at 0: continue the previous ones
+            if name in offsets:
+                values = values + np.expand_dims(offsets[name], axis)
+            offsets[name] = np.take(values, -1, axis=axis)
+        if name in PEAK_HISTORIES:
+            order = [d for d in var.dims if d != "time"]
+            peak = np.abs(values).max(axis=axis)
+            peak = peak if order == ["record", PEAK_HISTORIES[name]] else peak.T
+            peaks[name] = np.maximum(peaks[name], peak) if name in peaks else peak
+        kept.setdefault(name, []).append(np.take(values, rows, axis=axis))
+
+
+def _assemble(template: xr.Dataset, kept: dict[str, list[np.ndarray]], times: FloatArray) -> xr.Dataset:
+    """One Dataset of the kept steps: the variables, coordinates and attributes of the first chunk's
+    Dataset ``template``, each history the concatenation of its chunks' kept rows at ``times`` [s]."""
+    data = {}
+    for name, var in template.data_vars.items():
+        if name in kept:
+            values = np.concatenate(kept[name], axis=var.dims.index("time"))
+            data[name] = xr.Variable(var.dims, values, attrs=var.attrs)
+        else:
+            data[name] = var.variable
+    coords = {name: c.variable for name, c in template.coords.items() if "time" not in c.dims}
+    coords["time"] = xr.Variable("time", times, attrs=template["time"].attrs)
+    return xr.Dataset(data, coords=coords, attrs=template.attrs)
