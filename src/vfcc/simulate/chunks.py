@@ -122,7 +122,7 @@ def simulate_decimated(
         rows = np.arange(0, (k1 - k0 + 1) if last else (k1 - k0), keep)
         _keep_chunk(ds, rows, kept, peaks, offsets)
     assert template is not None
-    result = _assemble(template, kept, np.arange(0, nt, keep) * dt)
+    result = _assemble(template, kept, np.arange(0, nt, keep, dtype=float) * dt)
     for name, dim in PEAK_HISTORIES.items():
         result[peak_name(name)] = (("record", dim), peaks[name])
         result[peak_name(name)].attrs.update(
@@ -144,7 +144,8 @@ def _keep_chunk(
     """Of one chunk's Dataset: the ``rows`` (steps) of every history into ``kept``, the running peaks of
     :data:`PEAK_HISTORIES` over every step (record, dim) into ``peaks``, and the cumulative energies
     continued from the previous chunk's last values (``offsets``)."""
-    for name, var in ds.data_vars.items():
+    for key, var in ds.data_vars.items():
+        name = str(key)
         if "time" not in var.dims:
             continue
         axis = var.dims.index("time")
@@ -164,13 +165,14 @@ def _keep_chunk(
 def _assemble(template: xr.Dataset, kept: dict[str, list[np.ndarray]], times: FloatArray) -> xr.Dataset:
     """One Dataset of the kept steps: the variables, coordinates and attributes of the first chunk's
     Dataset ``template``, each history the concatenation of its chunks' kept rows at ``times`` [s]."""
-    data = {}
-    for name, var in template.data_vars.items():
+    data: dict[str, xr.Variable] = {}
+    for key, var in template.data_vars.items():
+        name = str(key)
         if name in kept:
             values = np.concatenate(kept[name], axis=var.dims.index("time"))
             data[name] = xr.Variable(var.dims, values, attrs=var.attrs)
         else:
             data[name] = var.variable
-    coords = {name: c.variable for name, c in template.coords.items() if "time" not in c.dims}
+    coords = {str(name): c.variable for name, c in template.coords.items() if "time" not in c.dims}
     coords["time"] = xr.Variable("time", times, attrs=template["time"].attrs)
     return xr.Dataset(data, coords=coords, attrs=template.attrs)
