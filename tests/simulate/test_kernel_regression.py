@@ -260,3 +260,25 @@ def test_compact_load_columns_give_the_same_run() -> None:
         np.testing.assert_array_equal(a, b)
     with pytest.raises(ShapeMismatchError, match="columns"):
         simulate_devices_compiled(model, disc, inputs[:, :, :1], x0, *args, columns=np.array([3, 1]))
+
+
+def test_the_estimator_is_discretised_once_per_observer_and_step() -> None:
+    """Time chunks reuse the LQG estimator's exact discretisation (memoised per observer object and dt);
+    another dt gets its own, equal to a fresh one, and a given noise is used as is (none drawn)."""
+    from vfcc.simulate._nonlinear import _Estimation
+    from vfcc.simulate.discretize import foh_zoh_matrices
+
+    setup = paper_case("sac9", "lqg")
+    obs = setup.controller.observer
+    assert obs is not None
+    active = np.zeros(1 + 3 * setup.model.n, dtype=bool)
+    active[0] = True
+    first = _Estimation(setup.model, setup.controller, 0.005, active, (1, 10))
+    again = _Estimation(setup.model, setup.controller, 0.005, active, (1, 10))
+    assert again.phi is first.phi
+    other = _Estimation(setup.model, setup.controller, 0.002, active, (1, 10))
+    phi, gamma, _ = foh_zoh_matrices(obs.A_obs, obs.B_obs, 0.002)
+    np.testing.assert_array_equal(other.phi, phi)
+    np.testing.assert_array_equal(other.gamma, gamma)
+    given = np.ones((1, 10, first.noise.shape[2]))
+    assert _Estimation(setup.model, setup.controller, 0.005, active, (1, 10), given).noise is given

@@ -44,6 +44,7 @@ the trapezoidal rule on the exact states.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
 from typing import TypeVar
@@ -54,7 +55,7 @@ import scipy.sparse.csgraph
 import xarray as xr
 
 from vfcc._validation import FloatArray, as_float_array
-from vfcc.control.estimation import measurement_model
+from vfcc.control.estimation import Observer, measurement_model
 from vfcc.control.semiactive import Controller, update_peak_stroke
 from vfcc.devices import _kernels as dk
 from vfcc.devices.bumper import MIN_IMPACT_VELOCITY, indentation, rubber_force
@@ -132,11 +133,23 @@ def controller_arrays(controller: Controller, n_states: int) -> tuple[FloatArray
     return np.zeros((0, n_states)), np.zeros((0, 0)), np.zeros(0)
 
 
+#: The estimators discretised at a step, per observer object (dropped with it): dt → (Φ_obs, Γ_obs).
+_ESTIMATORS: weakref.WeakKeyDictionary[Observer, dict[float, tuple[FloatArray, FloatArray]]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
 class _Estimation:
     """The LQG estimator discretised at the simulation step, the true sensors and their noise."""
 
     def __init__(
-        self, model: StructureModel, controller: Controller, dt: float, active: np.ndarray, shape: tuple[int, int]
+        self,
+        model: StructureModel,
+        controller: Controller,
+        dt: float,
+        active: np.ndarray,
+        shape: tuple[int, int],
+        noise: FloatArray | None = None,
     ) -> None:
         obs = controller.observer
         nc = model.n_nodes
@@ -147,16 +160,22 @@ class _Estimation:
             self.C = np.zeros((0, 6 * model.n))
             self.D = np.zeros((0, nc))
             self.E = np.zeros((0, m))
-            self.noise = np.zeros((shape[0], shape[1], 0))
+            self.noise = np.zeros((shape[0], shape[1], 0)) if noise is None else noise
             return
         meas = measurement_model(model.state_space(), obs.layout)  # the simulated building's sensors
         if obs.B_obs.shape[1] != nc + meas.n_outputs:
             raise ShapeMismatchError(
                 "controller.observer", f"{obs.B_obs.shape[1]} inputs", f"2n + ny = {nc + meas.n_outputs}"
             )
-        self.phi, self.gamma, _ = foh_zoh_matrices(obs.A_obs, obs.B_obs, dt)
+        per_dt = _ESTIMATORS.setdefault(obs, {})  # discretised once per observer and step (time chunks)
+        if dt not in per_dt:
+            per_dt[dt] = foh_zoh_matrices(obs.A_obs, obs.B_obs, dt)[:2]
+        self.phi, self.gamma = per_dt[dt]
         self.C, self.D = meas.C, meas.D
         self.E = np.ascontiguousarray(meas.E[:, active])
+        if noise is not None:  # given (a continued run): none drawn
+            self.noise = noise
+            return
         scale = np.sqrt(obs.layout.sample_time / dt)  # same noise intensity at any step
         std = scale * np.concatenate([np.full(nc, obs.layout.force_noise), meas.noise])
         rng = np.random.default_rng(obs.layout.seed)
@@ -333,9 +352,7 @@ def simulate_devices_compiled(
     form = modal_form(a, discrete) if a is not None else None
     maps = _loop_maps(discrete, active, form, n, nc)
     ctrl, params, cstate = _controller_maps(maps, controller, n_s)
-    est = _Estimation(model, controller, discrete.dt, active, (n_rec, nt))
-    if noise is not None:
-        est.noise = noise
+    est = _Estimation(model, controller, discrete.dt, active, (n_rec, nt), noise)
     meas = est.on_w(maps)
     s0 = np.ascontiguousarray(x0 if form is None else x0 @ form.T_inv.T)
     nodes = dk.node_arrays(lugre, has_l, discrete.dt)
