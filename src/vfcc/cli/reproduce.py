@@ -41,8 +41,16 @@ def reproduce_command(
     ] = None,
     no_histories: Annotated[bool, typer.Option("--no-histories", help="Do not write netCDF histories.")] = False,
     workers: Annotated[
-        int | None, typer.Option("--workers", help="Processes (default: the number of CPUs).")
+        int | None, typer.Option("--workers", help="Threads or processes (default: the number of CPUs).")
     ] = None,
+    executor: Annotated[
+        str,
+        typer.Option(
+            "--executor",
+            help="Where the workers run: 'threads' (one process, the least memory) or 'processes' (one "
+            "process per worker).",
+        ),
+    ] = "threads",
     force: Annotated[
         bool, typer.Option("--force", help="Write into a folder holding another or a complete run (its files go).")
     ] = False,
@@ -90,6 +98,9 @@ def reproduce_command(
             from vfcc.errors import InvalidInputError
 
             raise InvalidInputError("--building", building, "sac9, sac20 or both")
+        from vfcc.study.executor import check_executor
+
+        where = check_executor(executor, field="--executor")
         buildings = ("sac9", "sac20") if building == "both" else (building,)
         from vfcc.outputs import RunManifest, check_output_dir, config_hash, files_under
 
@@ -129,7 +140,7 @@ def reproduce_command(
         t0 = time.perf_counter()
         with progress_bar(total=n_steps, disable=json_output) as tick:
             n_workers = workers if workers is not None else (os.cpu_count() or 1)
-            result = run_study(config, progress=tick, workers=n_workers)
+            result = run_study(config, progress=tick, workers=n_workers, executor=where)
             comparison = None
             if control:
                 from vfcc.study.control_comparison import ComparisonConfig, run_control_comparison

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from vfcc._validation import positive_float, positive_int
 from vfcc.control.cases import CaseSetup
 from vfcc.errors import InvalidInputError, SimulationError
 from vfcc.hazards.excitations import Loading
@@ -85,6 +86,11 @@ class CaseResult:
 #: zlib compress the study's histories ≈ 13 % more.
 HISTORY_SIGNIFICANT_BITS = 19
 
+#: Steps between the samples a nonlinear run keeps when only its peaks are used (ASSUMED: any value
+#: gives the same peaks, taken over every step; 500 keeps a 600-s wind run at 2 ms to 601 samples, and
+#: divides the chunks of :func:`vfcc.simulate.chunks.simulate_decimated` so their memory stays bounded).
+PEAK_RUN_KEEP_EVERY = 500
+
 
 def round_significant_bits(values: np.ndarray, bits: int = HISTORY_SIGNIFICANT_BITS) -> np.ndarray:
     """``values`` (float64) rounded to the nearest number with ``bits`` bits after the leading one (ties
@@ -106,13 +112,43 @@ def decimate(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
     called, never from the sampled history.
     """
     keep = [v for v in HISTORY_VARIABLES if v in ds]
-    sampled = decimate_history(ds[keep], history_dt)
+    sampled = _sampled(ds[keep], history_dt)
     small = sampled.copy(data={n: round_significant_bits(v.values).astype(np.float32) if v.dtype.kind == "f"
                                else v.values for n, v in sampled.data_vars.items()})  # fmt: skip
     small.attrs["decimation"] = (f"every {small.attrs['decimation_step']} steps of the integration step; peaks "
                                  "are taken over every step before sampling")  # fmt: skip
     small.attrs["significant_bits"] = HISTORY_SIGNIFICANT_BITS
     return small
+
+
+def _sampled(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
+    """Every k-th step of ``ds``, k = round(history_dt / dt) (:func:`vfcc.report.netcdf.decimate_history`),
+    also when the run kept only every ``keep_every``-th step already (attribute ``keep_every``: then only
+    the kept samples that fall on k-th steps are taken; the result is the same samples either way)."""
+    done = int(ds.attrs.get("keep_every", 1))
+    if done == 1:
+        return decimate_history(ds, history_dt)
+    dt = float(ds.attrs["dt"])
+    k = max(1, round(positive_float("history_dt", history_dt, unit="s") / dt))
+    if k % done:
+        raise InvalidInputError("history_dt", history_dt, f"a multiple of the kept sampling {done * dt:g} s")
+    out = ds.isel(time=slice(None, None, k // done))
+    out.attrs.update(ds.attrs)
+    del out.attrs["keep_every"]
+    out.attrs.update(decimation_step=int(k), history_dt=float(k * dt))
+    return out
+
+
+def keep_every_of(setup: CaseSetup, loading: Loading, history: str | float | None) -> int:
+    """Steps between the samples a run keeps (``keep_every`` of :func:`vfcc.simulate.simulate`): for a
+    nonlinear run whose history is saved every ``history`` seconds, k = round(history / dt); for one of
+    which only peaks are used (``history`` None), :data:`PEAK_RUN_KEEP_EVERY`; else 1 (every step: a full
+    history, or a linear run, whose modal histories are computed when read)."""
+    if setup.is_linear or history == "full":
+        return 1
+    if history is None:
+        return PEAK_RUN_KEEP_EVERY
+    return max(1, round(float(history) / loading.excitation.dt))
 
 
 def _failed(setup: CaseSetup, loading: Loading, message: str, status: str = "diverged", reason: str = "") -> CaseResult:
@@ -130,8 +166,9 @@ def _failed(setup: CaseSetup, loading: Loading, message: str, status: str = "div
 
 
 def _simulate(
-    setup: CaseSetup, loadings: Sequence[Loading], duration: float | None, energy: bool, method: Any
-) -> tuple[xr.Dataset, float]:
+    setup: CaseSetup, loadings: Sequence[Loading], duration: float | None, energy: bool, method: Any,
+    keep_every: int = 1,
+) -> tuple[xr.Dataset, float]:  # fmt: skip
     model = setup.model
     starts = [ld.initial_state(model) for ld in loadings]
     initial = None
@@ -150,6 +187,7 @@ def _simulate(
         controller=None if setup.is_linear else setup.controller,
         energy=energy,
         method=method,
+        **({"keep_every": keep_every} if keep_every != 1 else {}),
     )
     return ds, (time.perf_counter() - t0) / len(loadings)
 
@@ -191,6 +229,7 @@ def run_case_batch(
     history: str | float | None = None,
     energy: bool = False,
     method: Any = "auto",
+    keep_every: int | None = None,
 ) -> list[CaseResult]:
     """Simulate one case under several loadings sharing one time step (one batched call).
 
@@ -208,6 +247,11 @@ def run_case_batch(
         Also compute the energy histories of nonlinear runs.
     method:
         Integration method of :func:`vfcc.simulate.simulate`.
+    keep_every:
+        Steps between the samples the simulation keeps (peaks are over every step regardless); None
+        (default): ``history`` decides (:func:`keep_every_of`) when ``history`` is a sampling step, else 1.
+        A nonlinear run then runs in time chunks (:func:`vfcc.simulate.chunks.simulate_decimated`: bounded
+        memory, the same numbers); linear runs always keep every step.
 
     Returns
     -------
@@ -216,13 +260,18 @@ def run_case_batch(
     """
     if not loadings:
         return []
+    if keep_every is None:
+        keep = keep_every_of(setup, loadings[0], history) if isinstance(history, float | int) else 1
+    else:
+        keep = 1 if setup.is_linear else positive_int("keep_every", keep_every, meaning="1 keeps every step")
     try:
-        ds, seconds = _simulate(setup, loadings, duration, energy, method)
+        ds, seconds = _simulate(setup, loadings, duration, energy, method, keep)
         return _results(setup, loadings, ds, seconds, history)
     except SimulationError as exc:
         if len(loadings) == 1:
             return [_failed(setup, loadings[0], str(exc))]
     out: list[CaseResult] = []
     for ld in loadings:  # find the failing record(s)
-        out.extend(run_case_batch(setup, [ld], duration=duration, history=history, energy=energy, method=method))
+        out.extend(run_case_batch(setup, [ld], duration=duration, history=history, energy=energy, method=method,
+                                  keep_every=keep_every))  # fmt: skip
     return out

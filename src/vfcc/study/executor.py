@@ -1,8 +1,16 @@
-"""Where tasks execute: in this process, or on a pool of single-threaded worker processes.
+"""Where tasks execute: in this process, on threads of this process, or on worker processes.
 
 Only *where* work runs is decided here; *what* runs is the caller's function. Tasks are scheduled
 longest first (by the caller's cost estimate) and each worker reports progress labels through a queue.
-Processes are started with ``spawn`` (no fork of a process that may hold BLAS or numba threads).
+
+- ``"threads"``: a pool of threads in this process. The compiled loops (numba ``nogil``), BLAS and the
+  large numpy passes release the GIL, so two simulations run at once; nothing is pickled and no process
+  imports numba, xarray and scipy again (≈ 0.45 GB and a few seconds of CPU each). BLAS is held to one
+  thread per call while the pool runs (the pool is the parallelism), as are the compiled loops
+  (``VFCC_THREADS``).
+- ``"processes"``: a pool of single-threaded worker processes started with ``spawn`` (no fork of a
+  process that may hold BLAS or numba threads); Python-level work also runs in parallel, at the cost of a
+  process each.
 """
 
 from __future__ import annotations
@@ -10,7 +18,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from typing import Any, TypeVar
+from typing import Any, Literal, TypeVar
 
 from vfcc._signals import children_ignore_sigint
 from vfcc.errors import InvalidInputError
@@ -19,6 +27,13 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 ProgressCallback = Callable[[str], None]
+
+Executor = Literal["threads", "processes"]
+#: Where the tasks of more than one worker run (see the module docstring).
+EXECUTORS: tuple[str, ...] = ("threads", "processes")
+#: The executor of ``vfcc reproduce`` (:func:`vfcc.study.runner.run_study`) by default: threads, one
+#: process (see ``benchmarks/README.md``, section "``vfcc reproduce``", for the measurements).
+STUDY_EXECUTOR: Executor = "threads"
 
 
 #: Thread counts of the numerical libraries in the workers (the pool is the parallelism: a BLAS thread
@@ -51,6 +66,61 @@ def _call(fn: Callable[[Any, ProgressCallback], Any], task: Any) -> Any:
     return fn(task, _QUEUE.put)
 
 
+@contextmanager
+def _single_threaded_libraries() -> Iterator[None]:
+    """BLAS/OpenMP pools of this process at one thread and ``VFCC_THREADS=1`` (unless set) meanwhile."""
+    from threadpoolctl import threadpool_limits
+
+    added = "VFCC_THREADS" not in os.environ
+    if added:
+        os.environ["VFCC_THREADS"] = "1"
+    try:
+        with threadpool_limits(limits=1):
+            yield
+    finally:
+        if added:
+            os.environ.pop("VFCC_THREADS", None)
+
+
+def check_executor(executor: str, *, field: str = "executor") -> Executor:
+    """``executor`` if it is one of :data:`EXECUTORS`, else :class:`~vfcc.errors.InvalidInputError`."""
+    if executor not in EXECUTORS:
+        raise InvalidInputError(field, executor, " or ".join(repr(e) for e in EXECUTORS))
+    return executor  # type: ignore[return-value]
+
+
+def _drain(messages: Any, tick: ProgressCallback, pending: Callable[[], bool], timeout: float) -> None:
+    """Pass every label of ``messages`` to ``tick`` while ``pending()``, then those left in the queue."""
+    import queue as queue_module
+
+    while pending():
+        try:
+            tick(messages.get(timeout=timeout))
+        except queue_module.Empty:
+            pass
+    while True:
+        try:
+            tick(messages.get(timeout=0.05 if timeout else 0.0))
+        except queue_module.Empty:
+            break
+
+
+def _run_threads(fn: Callable[[T, ProgressCallback], R], tasks: Sequence[T], order: list[int], n: int,
+                 tick: ProgressCallback) -> list[R]:  # fmt: skip
+    import queue as queue_module
+    from concurrent.futures import ThreadPoolExecutor
+
+    messages: queue_module.Queue[str] = queue_module.Queue()  # tick runs in the calling thread only
+    with _single_threaded_libraries(), ThreadPoolExecutor(max_workers=n, thread_name_prefix="vfcc-task") as pool:
+        futures = {i: pool.submit(fn, tasks[i], messages.put) for i in order}
+        try:
+            _drain(messages, tick, lambda: not all(f.done() for f in futures.values()), 0.2)
+        except BaseException:  # Ctrl-C: start nothing more (the running tasks finish their simulation)
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    return [futures[i].result() for i in range(len(tasks))]
+
+
 def run_tasks(
     fn: Callable[[T, ProgressCallback], R],
     tasks: Sequence[T],
@@ -58,8 +128,9 @@ def run_tasks(
     workers: int = 1,
     cost: Callable[[T], float] | None = None,
     progress: ProgressCallback | None = None,
+    executor: Executor = "processes",
 ) -> list[R]:
-    """``[fn(task, tick) for task in tasks]``, on ``workers`` processes when more than one.
+    """``[fn(task, tick) for task in tasks]``, on ``workers`` threads or processes when more than one.
 
     Parameters
     ----------
@@ -68,11 +139,14 @@ def run_tasks(
     tasks:
         Picklable task values.
     workers:
-        Processes (1: run here, in order).
+        Threads or processes (1: run here, in order).
     cost:
         Relative cost of a task, to start the longest first.
     progress:
-        Called with each label a task reports.
+        Called with each label a task reports (in the calling thread).
+    executor:
+        ``"processes"`` (default) or ``"threads"`` (:data:`EXECUTORS`; ``fn`` and the tasks must be
+        picklable for processes).
 
     Returns
     -------
@@ -80,30 +154,24 @@ def run_tasks(
         The results in the order of ``tasks`` (a task's exception is raised here).
     """
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InvalidInputError("workers", workers, "an integer >= 1 (processes)")
+        raise InvalidInputError("workers", workers, "an integer >= 1 (threads or processes)")
+    check_executor(executor)
     n = workers
     tick = progress or (lambda label: None)
     if n == 1 or len(tasks) <= 1:
         return [fn(t, tick) for t in tasks]
+    order = sorted(range(len(tasks)), key=lambda i: -(cost(tasks[i]) if cost else 0.0))
+    if executor == "threads":
+        return _run_threads(fn, tasks, order, n, tick)
     import multiprocessing as mp
-    import queue as queue_module
     from concurrent.futures import ProcessPoolExecutor
 
     ctx = mp.get_context("spawn")
-    order = sorted(range(len(tasks)), key=lambda i: -(cost(tasks[i]) if cost else 0.0))
     messages = ctx.Queue()  # handed to each worker at its start (no manager process: ~0.2 GB less)
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_worker,
                              initargs=(messages,)) as pool:  # fmt: skip
         with children_ignore_sigint(), _worker_environment():  # Ctrl-C: one line here, no worker tracebacks
             futures = {i: pool.submit(_call, fn, tasks[i]) for i in order}
-        while not all(f.done() for f in futures.values()):
-            try:
-                tick(messages.get(timeout=0.2))
-            except queue_module.Empty:
-                pass
-    while True:  # the workers have exited, so every label they put is in the queue now
-        try:
-            tick(messages.get(timeout=0.05))
-        except queue_module.Empty:
-            break
+        _drain(messages, tick, lambda: not all(f.done() for f in futures.values()), 0.2)
+    _drain(messages, tick, lambda: False, 0.05)  # the workers have exited: every label they put is queued
     return [futures[i].result() for i in range(len(tasks))]

@@ -27,8 +27,8 @@ from vfcc.project import DEFAULT_HISTORY_DTS, Project, load_project
 from vfcc.report.provenance import Provenance, RecordFile
 from vfcc.structure import PRESET_NAMES, get_preset
 
-from .case_runner import CaseResult, run_case_batch
-from .executor import ProgressCallback, run_tasks
+from .case_runner import PEAK_RUN_KEEP_EVERY, CaseResult, run_case_batch
+from .executor import STUDY_EXECUTOR, Executor, ProgressCallback, check_executor, run_tasks
 from .paper_tables import HAZARDS
 from .pipeline import HazardOutcome, HazardTask, hazard_tasks, project_connection, run_hazard, task_cost
 
@@ -341,7 +341,8 @@ def _run_variant(task: HazardTask, variant: _Variant) -> dict[str, float]:
     loading = hazard_loading(variant.hazard, builder.vfcc_model, dt=dt)
     if variant.changes:
         builder = builder.with_options(**dict(variant.changes))
-    (result,) = run_case_batch(builder.setup(variant.case), [loading], energy=variant.energy)
+    (result,) = run_case_batch(builder.setup(variant.case), [loading], energy=variant.energy,
+                               keep_every=PEAK_RUN_KEEP_EVERY)  # only its peaks are used
     return _peaks(result)
 
 
@@ -428,6 +429,7 @@ def run_study(
     progress: ProgressCallback | None = None,
     workers: int = 1,
     provenance: Provenance | None = None,
+    executor: Executor = STUDY_EXECUTOR,
 ) -> StudyResult:
     """Run the paper's study: the pipeline's hazard tasks on the shipped ``sac9``/``sac20`` projects.
 
@@ -438,16 +440,20 @@ def run_study(
     progress:
         Called with a short label after each simulation.
     workers:
-        Processes; with more than one, the (building, hazard) runs and the designs are spread over a
-        process pool, longest first (results equal a serial run up to floating-point summation order).
+        Threads or processes; with more than one, the (building, hazard) runs, their sensitivity re-runs
+        and the designs are spread over a pool, longest first (results equal a serial run).
     provenance:
         Command and timestamp written into the histories of ``config.history_dir`` (default: this
         process, now); the records of the suites are added.
+    executor:
+        ``"threads"`` (default: one process, :data:`vfcc.study.executor.STUDY_EXECUTOR`) or
+        ``"processes"`` (:func:`vfcc.study.executor.run_tasks`).
     """
     cfg = config or StudyConfig()
     t_start = time.perf_counter()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InvalidInputError("workers", workers, "an integer >= 1 (processes)")
+        raise InvalidInputError("workers", workers, "an integer >= 1 (threads or processes)")
+    check_executor(executor)
     designs: dict[str, object] = {}
     connections: dict[str, ConnectionParameters] = {}
     suites: dict[str, MotionSuite] = {}
@@ -478,7 +484,7 @@ def run_study(
         variants = dict.fromkeys(v for row in plans[i] for v in row.runs if not _is_base(v, t.hazard.hazard))
         tasks += [_StudyTask(t.building, cfg, t.hazard, v) for v in variants]
     tasks += [_StudyTask(b, cfg) for b in cfg.buildings if cfg.run_design and b not in designs]
-    results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress)
+    results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress, executor=executor)
     done = list(zip(tasks, results, strict=True))
     runs = {i: r for i, (t, r) in enumerate(done) if t.hazard is not None and t.variant is None}
     designs.update({t.building: r for t, r in done if t.hazard is None})

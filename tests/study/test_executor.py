@@ -1,0 +1,83 @@
+"""Where the study's tasks run: serial, threads (the default of ``vfcc reproduce``) or processes.
+
+Independent references: the tasks' results are known in closed form (n², a 3 × 3 solve); the library
+thread counts are read back from the loaded BLAS itself (threadpoolctl).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from threadpoolctl import threadpool_info
+from typer.testing import CliRunner
+
+from vfcc.cli import app
+from vfcc.errors import InvalidInputError
+from vfcc.study.executor import EXECUTORS, STUDY_EXECUTOR, run_tasks
+
+
+def _square(n: int, tick):  # type: ignore[no-untyped-def]
+    tick(f"task {n}")
+    a = np.array([[4.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]])
+    x = np.linalg.solve(a, a @ np.array([n, 1.0, -n]))  # BLAS/LAPACK in the task
+    return n * n, x
+
+
+def _threads_seen(_: int, tick):  # type: ignore[no-untyped-def]
+    return os.environ.get("VFCC_THREADS"), sorted({i["num_threads"] for i in threadpool_info()})
+
+
+def _fails(n: int, tick):  # type: ignore[no-untyped-def]
+    if n == 2:
+        raise ValueError("task 2 failed (test)")
+    return n
+
+
+def test_results_come_back_in_task_order_with_every_progress_label() -> None:
+    tasks = list(range(7))
+    labels: list[str] = []
+    out = run_tasks(_square, tasks, workers=2, cost=lambda n: float(n), progress=labels.append, executor="threads")
+    assert [r[0] for r in out] == [n * n for n in tasks]
+    for n, (_, x) in zip(tasks, out, strict=True):
+        np.testing.assert_allclose(x, [n, 1.0, -n], rtol=1e-12, atol=1e-12)
+    assert sorted(labels) == sorted(f"task {n}" for n in tasks)
+
+
+def test_threads_hold_blas_and_the_compiled_loops_at_one_thread_meanwhile() -> None:
+    before = os.environ.get("VFCC_THREADS")
+    seen = run_tasks(_threads_seen, [0, 1], workers=2, executor="threads")
+    assert seen == [("1", [1]), ("1", [1])] or before is not None
+    assert os.environ.get("VFCC_THREADS") == before  # restored after the pool
+
+
+def test_a_failing_task_raises_in_the_caller() -> None:
+    with pytest.raises(ValueError, match="task 2 failed"):
+        run_tasks(_fails, [1, 2, 3], workers=2, executor="threads")
+
+
+def test_study_on_processes_equals_the_study_on_threads() -> None:
+    """The same small study on each executor (the processes are spawned: a test module's functions are
+    not importable there, so the study's own tasks are used)."""
+    from vfcc.study.runner import StudyConfig, run_study
+
+    cfg = StudyConfig(buildings=("sac9",), hazards=("Blast", "EQ5"), blast_duration=0.3, record_duration=1.0,
+                      synthetic_duration=2.0, save_histories=False, sensitivity=True, run_design=False)  # fmt: skip
+    runs = {}
+    for executor in EXECUTORS:
+        labels: list[str] = []
+        runs[executor] = run_study(cfg, workers=2, progress=labels.append, executor=executor)  # type: ignore[arg-type]
+        assert len(labels) == 2 + 2 + 3  # blast UN, ON and its 2 re-runs; EQ5 UN, ON, LQR
+    a, b = runs["threads"], runs["processes"]
+    for x, y in zip(a.runs, b.runs, strict=True):
+        assert (x.building, x.hazard, x.peaks) == (y.building, y.hazard, y.peaks)
+    assert a.sensitivity == b.sensitivity
+
+
+def test_bad_executor_is_a_typed_error_before_any_work() -> None:
+    assert STUDY_EXECUTOR == "threads"
+    with pytest.raises(InvalidInputError, match="executor"):
+        run_tasks(_square, [1, 2], workers=2, executor="fibers")  # type: ignore[arg-type]
+    result = CliRunner().invoke(app, ["reproduce", "--executor", "fibers", "--building", "sac9"])
+    assert result.exit_code == 2 and "--executor" in result.output and "threads" in result.output
