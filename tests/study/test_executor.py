@@ -81,3 +81,25 @@ def test_bad_executor_is_a_typed_error_before_any_work() -> None:
         run_tasks(_square, [1, 2], workers=2, executor="fibers")  # type: ignore[arg-type]
     result = CliRunner().invoke(app, ["reproduce", "--executor", "fibers", "--building", "sac9"])
     assert result.exit_code == 2 and "--executor" in result.output and "threads" in result.output
+
+
+def _write_histories(item: tuple[str, int], tick):  # type: ignore[no-untyped-def]
+    import xarray as xr
+
+    from vfcc.report.netcdf import read_history, write_history
+
+    folder, i = item
+    values = np.arange(2000 * 30, dtype=np.float32).reshape(1, 2000, 30) * (i + 1)
+    for j in range(15):
+        ds = xr.Dataset({"drift_ratio": (("record", "time", "story"), values)},
+                        coords={"record": ["r"], "time": np.arange(2000) * 0.02, "story": np.arange(1, 31)},
+                        attrs={"dt": 0.02, "building": "b"})  # fmt: skip
+        write_history(ds, f"{folder}/h{i}_{j}.nc")
+    return float(read_history(f"{folder}/h{i}_14.nc")["drift_ratio"].values.max())
+
+
+def test_histories_written_from_two_task_threads_at_once(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """HDF5 is not thread-safe: without the module's lock two writers crash the process."""
+    out = run_tasks(_write_histories, [(str(tmp_path), 0), (str(tmp_path), 1)], workers=2, executor="threads")
+    assert out == [2000 * 30 - 1.0, 2.0 * (2000 * 30 - 1)]
+    assert len(list(tmp_path.glob("*.nc"))) == 30

@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Literal
@@ -58,6 +59,12 @@ COORDINATE_NAMES: dict[str, str] = {
 }
 
 Precision = Literal["single", "double"]
+
+
+#: Held around every netCDF file this module writes or reads: the HDF5 library beneath netCDF4 is not
+#: thread-safe, and two threads writing files at once crash the process (seen with ``vfcc reproduce`` on
+#: threads); xarray's own locks do not cover a whole ``to_netcdf``.
+NETCDF_LOCK = threading.Lock()
 
 
 def decimate_history(ds: xr.Dataset, sampling: float) -> xr.Dataset:
@@ -118,13 +125,14 @@ def write_history(
     out = _cf_variables(out, np.float32 if precision == "single" else np.float64)
     out.attrs = _global_attrs(out, provenance or Provenance.current(), title, attrs or {})
     target = Path(path)
-    out.to_netcdf(target, encoding=_encoding(out), format="NETCDF4")
+    with NETCDF_LOCK:
+        out.to_netcdf(target, encoding=_encoding(out), format="NETCDF4")
     return target
 
 
 def read_history(path: str | Path) -> xr.Dataset:
     """Open a vfcc history file with ``time`` in plain seconds [s] (loaded into memory, file closed)."""
-    with xr.open_dataset(Path(path), decode_times=False) as handle:
+    with NETCDF_LOCK, xr.open_dataset(Path(path), decode_times=False) as handle:
         ds = handle.load()
     if "time" in ds.coords and "since" in str(ds["time"].attrs.get("units", "")):
         ds["time"].attrs["units"] = "s"

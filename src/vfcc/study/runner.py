@@ -408,6 +408,22 @@ def _sensitivity_rows(
     return out
 
 
+def _prepare_building(
+    item: tuple[str, StudyConfig], tick: ProgressCallback
+) -> tuple[object | None, ConnectionParameters, list[HazardTask], MotionSuite | None]:
+    """The design (when the connection is designed: the simulations need it first), the connection,
+    the hazard tasks in the order of ``cfg.hazards`` (with the shared builder and its LQR gain) and the
+    motion suite of one building of the study."""
+    building, cfg = item
+    project = study_project(building, cfg)
+    design = _design(building) if project.connection_source == "design" else None
+    connection = project_connection(project, design)  # type: ignore[arg-type]
+    hazard_list, suite = hazard_tasks(project, connection, record_dir=cfg.record_dir)
+    order = {h: i for i, h in enumerate(cfg.hazards)}
+    hazard_list = sorted((t for t in hazard_list if t.hazard.name in order), key=lambda t: order[t.hazard.name])
+    return design, connection, hazard_list, suite
+
+
 def study_steps(config: StudyConfig) -> int:
     """How many progress labels :func:`run_study` reports (one per simulation; a progress bar's total)."""
     n = 0
@@ -458,16 +474,15 @@ def run_study(
     connections: dict[str, ConnectionParameters] = {}
     suites: dict[str, MotionSuite] = {}
     tasks: list[_StudyTask] = []
-    for building in cfg.buildings:
-        project = study_project(building, cfg)
-        if project.connection_source == "design":  # the simulations need the design first
-            designs[building] = _design(building)
-        connections[building] = project_connection(project, designs.get(building))  # type: ignore[arg-type]
-        hazard_list, suite = hazard_tasks(project, connections[building], record_dir=cfg.record_dir)
+    # the buildings' suites (records, spectra, scale factors) and LQR gains, side by side on threads
+    prepared = run_tasks(_prepare_building, [(b, cfg) for b in cfg.buildings], workers=workers,
+                         executor="threads")  # fmt: skip
+    for building, (design, connection, hazard_list, suite) in zip(cfg.buildings, prepared, strict=True):
+        if design is not None:
+            designs[building] = design
+        connections[building] = connection
         if suite is not None:
             suites[building] = suite
-        order = {h: i for i, h in enumerate(cfg.hazards)}
-        hazard_list = sorted((t for t in hazard_list if t.hazard.name in order), key=lambda t: order[t.hazard.name])
         tasks += [_StudyTask(building, cfg, t) for t in hazard_list]
     histories = None
     history_dir = cfg.history_dir
