@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import time
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import typer
 
@@ -98,7 +98,7 @@ def reproduce_command(
             from vfcc.errors import InvalidInputError
 
             raise InvalidInputError("--building", building, "sac9, sac20 or both")
-        from vfcc.study.executor import check_executor
+        from vfcc.study.executor import STUDY_EXECUTOR, check_executor
 
         where = check_executor(executor, field="--executor")
         buildings = ("sac9", "sac20") if building == "both" else (building,)
@@ -140,7 +140,8 @@ def reproduce_command(
         t0 = time.perf_counter()
         with progress_bar(total=n_steps, disable=json_output) as tick:
             n_workers = workers if workers is not None else (os.cpu_count() or 1)
-            result = run_study(config, progress=tick, workers=n_workers, executor=where)
+            chosen: dict[str, Any] = {} if where == STUDY_EXECUTOR else {"executor": where}  # default: run_study's
+            result = run_study(config, progress=tick, workers=n_workers, **chosen)
             comparison = None
             if control:
                 from vfcc.study.control_comparison import ComparisonConfig, run_control_comparison
