@@ -59,13 +59,18 @@ STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
 )
 
 
-def measure_cli(src: Path, records: Path | None, workers: int, out: Path) -> dict[str, float]:
-    """Wall [s], CPU of the process tree [s], peak tree RSS [bytes] and output bytes of one ``vfcc reproduce``."""
+def measure_cli(
+    src: Path, records: Path | None, workers: int, out: Path, executor: str | None = None
+) -> dict[str, float]:
+    """Wall [s], CPU of the process tree [s], peak tree RSS [bytes] and output bytes of one ``vfcc reproduce``
+    (``executor``: its ``--executor``; None: the command's default, e.g. for a checkout without the option)."""
     import psutil
 
     cmd = [sys.executable, "-m", "vfcc", "reproduce", "--out", str(out), "--workers", str(workers)]
     if records is not None:
         cmd += ["--records", str(records)]
+    if executor is not None:
+        cmd += ["--executor", executor]
     env = dict(os.environ, PYTHONPATH=str(src))
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
@@ -161,6 +166,8 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--reference-src", type=Path, default=None, help="src/ of the code to compare with")
     parser.add_argument("--repeats", type=int, default=1, help="interleaved (reference, this) pairs")
+    parser.add_argument("--executors", default="", help="comma-separated --executor values of this tree to "
+                        "run interleaved (e.g. threads,processes; default: the command's default only)")
     parser.add_argument("--no-profile", action="store_true")
     args = parser.parse_args()
     records = None if args.records == "none" or not Path(args.records).is_dir() else Path(args.records)
@@ -168,31 +175,40 @@ def main() -> None:
     record = Record(name, "vfcc reproduce end to end: wall, CPU, peak memory, output; tables vs a reference; profile")
     record.result("records", str(records) if records else "none (synthetic motions)")
     record.result("workers", args.workers)
-    runs: dict[str, list[dict[str, float]]] = {"this": [], "reference": []}
+    executors = [e for e in args.executors.split(",") if e] or [None]
+    mine = [("this" if e is None or e == executors[0] else f"this ({e})", SRC, e) for e in executors]
+    runs: dict[str, list[dict[str, float]]] = {"reference": [], **{label: [] for label, _, _ in mine}}
+    record.result("executors", executors)
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeats):
-            order = (("reference", args.reference_src), ("this", SRC)) if args.reference_src else (("this", SRC),)
-            for label, src in order:
-                m = measure_cli(src, records, args.workers, Path(tmp) / f"{label}{i}")
+            order = [("reference", args.reference_src, None)] if args.reference_src else []
+            for label, src, executor in [*order, *mine]:
+                m = measure_cli(src, records, args.workers, Path(tmp) / f"{label}{i}".replace(" ", "_"), executor)
                 print(_line(f"{label} #{i + 1} (load {os.getloadavg()[0]:.1f})", m), flush=True)
                 runs[label].append(m)
                 for key, value in m.items():
                     record.time(f"{label} {key}", value)
         if args.reference_src:
-            same = compare_tables(Path(tmp) / "reference0", Path(tmp) / "this0")
-            record.result("tables_vs_reference", same)
-            print(f"tables vs the reference: {same}")
+            for label, _, _ in mine:
+                same = compare_tables(Path(tmp) / "reference0", Path(tmp) / f"{label}0".replace(" ", "_"))
+                record.result("tables_vs_reference" + label[4:], same)
+                print(f"tables of {label} vs the reference: {same}")
     best = {label: {k: min(m[k] for m in ms) for k in ms[0]} for label, ms in runs.items() if ms}
     this = best["this"]
     record.result("best", best)
     record.result("peak_rss_MB", this["peak_rss"] / 1e6)
     record.result("output_MB", this["output_bytes"] / 1e6)
     print(f"{_line('this, best', this)} (goals: <= 25 s, <= 1000 MB, <= 60 MB)")
-    if "reference" in best:
-        for key, goal in (("wall", ""), ("cpu", ""), ("peak_rss", ""), ("output_bytes", "")):
-            ratio = best["reference"][key] / this[key] if this[key] else math.nan
-            record.ratio(f"reproduce {key}: reference / this", ratio, goal)
-            print(f"reference / this, {key}: {ratio:.2f}")
+    for label, m in best.items():
+        if label == "this" or (label == "reference" and "this" not in best):
+            continue
+        base = m if label == "reference" else best["this"]
+        other = this if label == "reference" else m
+        name = "reference / this" if label == "reference" else f"this / {label}"
+        for key in ("wall", "cpu", "peak_rss", "output_bytes"):
+            ratio = base[key] / other[key] if other[key] else math.nan
+            record.ratio(f"reproduce {key}: {name}", ratio, "")
+            print(f"{name}, {key}: {ratio:.2f}")
     if not args.no_profile:
         rows = profile_study(records)
         total = sum(t for _, t in rows)

@@ -26,7 +26,8 @@ def _square(n: int, tick):  # type: ignore[no-untyped-def]
 
 
 def _threads_seen(_: int, tick):  # type: ignore[no-untyped-def]
-    return os.environ.get("VFCC_THREADS"), sorted({i["num_threads"] for i in threadpool_info()})
+    blas = {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+    return os.environ.get("VFCC_THREADS"), sorted(blas)
 
 
 def _fails(n: int, tick):  # type: ignore[no-untyped-def]
@@ -103,3 +104,30 @@ def test_histories_written_from_two_task_threads_at_once(tmp_path) -> None:  # t
     out = run_tasks(_write_histories, [(str(tmp_path), 0), (str(tmp_path), 1)], workers=2, executor="threads")
     assert out == [2000 * 30 - 1.0, 2.0 * (2000 * 30 - 1)]
     assert len(list(tmp_path.glob("*.nc"))) == 30
+
+
+def _timed(item: tuple[str, float], tick):  # type: ignore[no-untyped-def]
+    import time
+
+    start = time.perf_counter()
+    time.sleep(item[1])
+    return item[0], start, time.perf_counter()
+
+
+def test_tasks_that_do_not_fit_the_memory_budget_together_never_overlap() -> None:
+    """Two 'big' tasks (0.4 of a budget of 0.5 each) run one after the other, a small one (0.05) beside
+    each; with no budget the two big ones overlap (checked on the measured start and end times)."""
+    tasks = [("big1", 0.3), ("big2", 0.3), ("small1", 0.05), ("small2", 0.05)]
+    size = {"big1": 0.4, "big2": 0.4, "small1": 0.05, "small2": 0.05}
+    runs = {}
+    for budget in (0.5, None):
+        out = run_tasks(_timed, tasks, workers=2, executor="threads", cost=lambda t: t[1],
+                        memory=lambda t: size[t[0]], memory_budget=budget)  # fmt: skip
+        runs[budget] = {name: (t0, t1) for name, t0, t1 in out}
+    (a0, a1), (b0, b1) = runs[0.5]["big1"], runs[0.5]["big2"]
+    assert a1 <= b0 or b1 <= a0  # one after the other
+    (a0, a1), (b0, b1) = runs[None]["big1"], runs[None]["big2"]
+    assert a0 < b1 and b0 < a1  # side by side
+    with pytest.raises(InvalidInputError, match="memory_budget"):
+        run_tasks(_timed, tasks, workers=2, executor="threads", memory=lambda t: 1.0, memory_budget=-1.0)
+

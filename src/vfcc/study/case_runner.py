@@ -26,7 +26,7 @@ from vfcc._validation import positive_float, positive_int
 from vfcc.control.cases import CaseSetup
 from vfcc.errors import InvalidInputError, SimulationError
 from vfcc.hazards.excitations import Loading
-from vfcc.metrics import PEAK_VARIABLES, PROFILE_VARIABLES, peak_profile_values, peak_values
+from vfcc.metrics import PEAK_VARIABLES, PROFILE_VARIABLES, peak_and_profile_values
 from vfcc.report.netcdf import decimate_history
 from vfcc.simulate import simulate
 from vfcc.simulate.validity import record_statuses
@@ -195,8 +195,7 @@ def _simulate(
 def _results(
     setup: CaseSetup, loadings: Sequence[Loading], ds: xr.Dataset, seconds: float, history: str | float | None
 ) -> list[CaseResult]:
-    peaks = peak_values(ds)
-    profiles = peak_profile_values(ds)
+    peaks, profiles = peak_and_profile_values(ds)
     statuses = record_statuses(ds)
     out = []
     for b, ld in enumerate(loadings):

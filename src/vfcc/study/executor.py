@@ -21,6 +21,7 @@ from contextlib import contextmanager
 from typing import Any, Literal, TypeVar
 
 from vfcc._signals import children_ignore_sigint
+from vfcc._validation import positive_float
 from vfcc.errors import InvalidInputError
 
 T = TypeVar("T")
@@ -66,10 +67,32 @@ def _call(fn: Callable[[Any, ProgressCallback], Any], task: Any) -> Any:
     return fn(task, _QUEUE.put)
 
 
+#: glibc's ``M_MMAP_THRESHOLD`` set while a thread pool runs [bytes] (ASSUMED 1 MiB): arrays above it are
+#: mapped and returned to the system when freed. glibc's default threshold grows up to 32 MiB after large
+#: frees, after which the tasks' large temporaries stay in the per-thread heaps (measured: ≈ 70 MB more
+#: resident after one 600-s wind run, ≈ 60 MB more peak); the setting is process-wide and stays.
+MMAP_THRESHOLD = 1 << 20
+
+
+def _release_large_arrays() -> None:
+    """:data:`MMAP_THRESHOLD` as glibc's mmap threshold (nothing where the C library is not glibc)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.mallopt(-3, MMAP_THRESHOLD)  # M_MMAP_THRESHOLD (malloc.h)
+    except (OSError, AttributeError):
+        pass
+
+
 @contextmanager
 def _single_threaded_libraries() -> Iterator[None]:
-    """BLAS/OpenMP pools of this process at one thread and ``VFCC_THREADS=1`` (unless set) meanwhile."""
+    """BLAS/OpenMP pools of this process at one thread and ``VFCC_THREADS=1`` (unless set) meanwhile;
+    large arrays returned to the system when freed (:data:`MMAP_THRESHOLD`)."""
     from threadpoolctl import threadpool_limits
+
+    _release_large_arrays()
 
     added = "VFCC_THREADS" not in os.environ
     if added:
@@ -105,19 +128,40 @@ def _drain(messages: Any, tick: ProgressCallback, pending: Callable[[], bool], t
             break
 
 
-def _run_threads(fn: Callable[[T, ProgressCallback], R], tasks: Sequence[T], order: list[int], n: int,
-                 tick: ProgressCallback) -> list[R]:  # fmt: skip
+def _run_threads(
+    fn: Callable[[T, ProgressCallback], R], tasks: Sequence[T], order: list[int], n: int, tick: ProgressCallback,
+    need: Sequence[float], budget: float | None,
+) -> list[R]:  # fmt: skip
+    """The tasks on ``n`` threads in ``order``; a task whose ``need`` [bytes] does not fit beside the running
+    ones within ``budget`` waits for the next that does (and runs alone when none is running)."""
     import queue as queue_module
-    from concurrent.futures import ThreadPoolExecutor
+    from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 
     messages: queue_module.Queue[str] = queue_module.Queue()  # tick runs in the calling thread only
+    pending = list(order)
+    running: dict[Future[R], int] = {}
+    futures: dict[int, Future[R]] = {}
     with _single_threaded_libraries(), ThreadPoolExecutor(max_workers=n, thread_name_prefix="vfcc-task") as pool:
-        futures = {i: pool.submit(fn, tasks[i], messages.put) for i in order}
         try:
-            _drain(messages, tick, lambda: not all(f.done() for f in futures.values()), 0.2)
+            while pending or running:
+                used = sum(need[i] for i in running.values())
+                while pending and len(running) < n:
+                    fits = (i for i in pending if not running or budget is None or used + need[i] <= budget)
+                    pick = next(fits, None)
+                    if pick is None:
+                        break
+                    pending.remove(pick)
+                    futures[pick] = future = pool.submit(fn, tasks[pick], messages.put)
+                    running[future] = pick
+                    used += need[pick]
+                done, _ = wait(list(running), timeout=0.2, return_when=FIRST_COMPLETED)
+                for future in done:
+                    running.pop(future)
+                _drain(messages, tick, lambda: False, 0.0)
         except BaseException:  # Ctrl-C: start nothing more (the running tasks finish their simulation)
             pool.shutdown(wait=False, cancel_futures=True)
             raise
+    _drain(messages, tick, lambda: False, 0.0)
     return [futures[i].result() for i in range(len(tasks))]
 
 
@@ -129,6 +173,8 @@ def run_tasks(
     cost: Callable[[T], float] | None = None,
     progress: ProgressCallback | None = None,
     executor: Executor = "processes",
+    memory: Callable[[T], float] | None = None,
+    memory_budget: float | None = None,
 ) -> list[R]:
     """``[fn(task, tick) for task in tasks]``, on ``workers`` threads or processes when more than one.
 
@@ -147,6 +193,10 @@ def run_tasks(
     executor:
         ``"processes"`` (default) or ``"threads"`` (:data:`EXECUTORS`; ``fn`` and the tasks must be
         picklable for processes).
+    memory, memory_budget:
+        Threads only: the memory a task holds while it runs [bytes] (an estimate) and the most the
+        running tasks may hold together [bytes]; a task that does not fit waits while a smaller one
+        runs (a task runs alone when nothing else does). None: no limit.
 
     Returns
     -------
@@ -162,7 +212,9 @@ def run_tasks(
         return [fn(t, tick) for t in tasks]
     order = sorted(range(len(tasks)), key=lambda i: -(cost(tasks[i]) if cost else 0.0))
     if executor == "threads":
-        return _run_threads(fn, tasks, order, n, tick)
+        need = [memory(t) if memory is not None else 0.0 for t in tasks]
+        budget = None if memory_budget is None else positive_float("memory_budget", memory_budget, unit="bytes")
+        return _run_threads(fn, tasks, order, n, tick, need, budget)
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 

@@ -25,6 +25,7 @@ from vfcc.hazards.suite import MotionSuite
 from vfcc.hazards.wind import WindSite
 from vfcc.project import DEFAULT_HISTORY_DTS, Project, load_project
 from vfcc.report.provenance import Provenance, RecordFile
+from vfcc.simulate.chunks import CHUNK_VALUES
 from vfcc.structure import PRESET_NAMES, get_preset
 
 from .case_runner import PEAK_RUN_KEEP_EVERY, CaseResult, run_case_batch
@@ -315,6 +316,41 @@ def _cost(task: _StudyTask) -> float:
     return task_cost(task.hazard)
 
 
+#: Memory a linear (UN) run holds while it runs [bytes] per step and story, and per step (MEASURED in fresh
+#: processes, 20:20 UTC, 600-s wind runs of 300 001 steps through :func:`run_case_batch`: sac9 +272 MB,
+#: sac20 +488 MB over the process: floor displacements, drifts, the stacked outputs its peaks read, loads).
+LINEAR_RUN_BYTES = (64.0, 320.0)
+#: Memory a nonlinear run kept every k-th step holds [bytes] per step and story of one chunk
+#: (:data:`vfcc.simulate.chunks.CHUNK_VALUES` values of states: ≈ 0.16 GB) and per step and story of the
+#: whole run (its loads, the kept samples) (MEASURED alike: sac9 ON +240 MB, sac20 ON +321 MB).
+NONLINEAR_RUN_BYTES = (320.0, 24.0)
+#: What the study's tasks on threads may hold at once [bytes] (ASSUMED: with the process itself, ≈ 0.4–0.5
+#: GB of imports, caches, results and allocator slack, measured in a 2-thread run, ``vfcc reproduce`` stays
+#: within 1 GB): a long sac20 linear run runs beside short ones only.
+STUDY_MEMORY_BUDGET = 0.5e9
+
+
+def run_memory(case: str, steps: float, n: int) -> float:
+    """Estimated memory [bytes] one simulation of ``case`` holds while it runs (``steps`` time steps, ``n``
+    stories): :data:`LINEAR_RUN_BYTES` for UN, :data:`NONLINEAR_RUN_BYTES` for the others."""
+    if case == "un":
+        per_story, per_step = LINEAR_RUN_BYTES
+        return steps * (per_story * n + per_step)
+    per_chunk, per_step_story = NONLINEAR_RUN_BYTES
+    chunk = CHUNK_VALUES / (6 * n)
+    return per_chunk * n * min(steps, chunk) + per_step_story * n * steps
+
+
+def _memory(task: _StudyTask) -> float:
+    """Estimated memory [bytes] of a task while it runs: its largest simulation (they run one by one)."""
+    if task.hazard is None:
+        return 0.0
+    h, n = task.hazard, task.hazard.project.model.n
+    steps = (getattr(h.hazard, "duration", None) or 60.0) / h.project.numerics.time_steps[h.hazard.kind]
+    cases = (task.variant.case,) if task.variant is not None else h.cases
+    return max(run_memory(c.lower(), steps, n) for c in cases)
+
+
 def _as_hazard_run(building: str, outcome: HazardOutcome) -> HazardRun:
     results = {case.upper(): r for case, r in outcome.results.items()}
     n = get_preset(building).building.n_stories
@@ -499,7 +535,8 @@ def run_study(
         variants = dict.fromkeys(v for row in plans[i] for v in row.runs if not _is_base(v, t.hazard.hazard))
         tasks += [_StudyTask(t.building, cfg, t.hazard, v) for v in variants]
     tasks += [_StudyTask(b, cfg) for b in cfg.buildings if cfg.run_design and b not in designs]
-    results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress, executor=executor)
+    results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
+                        memory=_memory, memory_budget=STUDY_MEMORY_BUDGET)  # fmt: skip
     done = list(zip(tasks, results, strict=True))
     runs = {i: r for i, (t, r) in enumerate(done) if t.hazard is not None and t.variant is None}
     designs.update({t.building: r for t, r in done if t.hazard is None})
