@@ -253,9 +253,10 @@ def annotate(ds: xr.Dataset, validities: Sequence[Validity]) -> xr.Dataset:
     coordinates by one merge (no copy of their variables).
     """
     status, reason = [v.status for v in validities], [v.reason for v in validities]
-    if "status" in ds.coords and ds["status"].dtype == object and ds.sizes.get("record") == len(validities):
-        ds["status"].values[:] = status
-        ds["status_reason"].values[:] = reason
+    placeholder = ds.variables.get("status") if "status" in ds.coords else None  # a Variable: no DataArray built
+    if placeholder is not None and placeholder.dtype == object and ds.sizes.get("record") == len(validities):
+        placeholder.values[:] = status
+        ds.variables["status_reason"].values[:] = reason
     else:
         ds.coords.update({"status": ("record", status), "status_reason": ("record", reason)})
     worst = min(validities, key=lambda v: STATUSES.index(v.status))
