@@ -220,9 +220,9 @@ def record_time_values(ds: xr.Dataset, name: str) -> np.ndarray:
 
     No coordinate alignment and no copy when it is already in that order (the simulate layout).
     """
-    da = ds[name]
-    order = ("record", "time", *(d for d in da.dims if d not in ("record", "time")))
-    return np.asarray(da.values if da.dims == order else da.transpose(*order).values, dtype=float)
+    var = ds.variables[name]  # the Variable: no DataArray (coordinates, indexes) is built
+    order = ("record", "time", *(d for d in var.dims if d not in ("record", "time")))
+    return np.asarray(var.values if var.dims == order else var.transpose(*order).values, dtype=float)
 
 
 @njit(cache=True, nogil=True)

@@ -653,7 +653,7 @@ def _label(ds: xr.Dataset, devices: DeviceSet, controller: Controller) -> xr.Dat
     """Units and descriptions of the device variables, and the run's device attributes."""
     for name, (unit, text) in _DEVICE_UNITS.items():
         if name in ds:
-            ds[name].attrs.update(units=unit, long_name=text)
+            ds.variables[name].attrs.update(units=unit, long_name=text)  # the Variable: no DataArray built
     ds.attrs.update(
         controller=controller.kind,
         friction_nodes=int(devices.has_friction.sum()),

@@ -194,14 +194,15 @@ def _modal_step(
         row[q] = single_coef[q - 2 * n_p] * prev[q] + (g0[q] * u0 + g1[q] * u1)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def drift_rows(x: FloatArray, heights: FloatArray, k0: int, k1: int, drift: FloatArray) -> None:  # pragma: no cover
     """Interstory drift ratios drift[k, i] = (x[k, i] − x[k, i−1]) / h_i (x[k, −1] = 0: the ground) of the
-    floor displacements x (rows k0 <= k < k1, [m]) and story heights h [m]: the one implementation of
-    the formula (:func:`vfcc.simulate.response.drift_ratios` and the modal output pass)."""
+    floor displacements x[k, :r] (rows k0 <= k < k1, [m]; r = drift.shape[1]) and story heights h [m]:
+    the one implementation of the formula (:func:`vfcc.simulate.response.drift_ratios`, the modal output
+    pass, the acceleration pass). Not inlined, not fast-math: the same rounding from every caller."""
     for k in range(k0, k1):
         drift[k, 0] = x[k, 0] / heights[0]
-        for i in range(1, x.shape[1]):
+        for i in range(1, drift.shape[1]):
             drift[k, i] = (x[k, i] - x[k, i - 1]) / heights[i]
 
 

@@ -224,12 +224,16 @@ def _floor_accelerations(
     force_map: tuple[np.ndarray, np.ndarray, np.ndarray],
     loads: FloatArray,
     load_map: tuple[np.ndarray, np.ndarray, np.ndarray],
+    heights: FloatArray,
     accel: FloatArray,
+    drift: FloatArray,
 ) -> float:  # pragma: no cover - compiled
-    """accel (B, nt, n) = C X + E F + D u over states (B, nt, 6n), forces (B, nt, 2n), loads (B, nt, m).
+    """accel (B, nt, n) = C X + E F + D u over states (B, nt, 6n), forces (B, nt, 2n), loads (B, nt, m),
+    and the drift ratios (B, nt, n) of the floor displacements X[..., :n] and story ``heights`` [m].
 
     The maps are the nonzero entries (row, column, value) of the :class:`OutputMaps` matrices. Each
-    entry updates a block of :data:`ACCEL_BLOCK` steps at once (independent sums, no per-step chain).
+    entry updates a block of :data:`ACCEL_BLOCK` steps at once (independent sums, no per-step chain);
+    the drifts come from :func:`vfcc.simulate.modal.drift_rows` on the same block of states.
     Returns the sum of all states (non-finite when any state is), taken in the same pass.
     """
     blk = ACCEL_BLOCK
@@ -249,6 +253,7 @@ def _floor_accelerations(
                     total += x[j]
                 for i in range(n):
                     accel[b, t0 + ll, i] = acc[i, ll]
+            drift_rows(states[b], heights, t0, t0 + nb, drift[b])
     return total
 
 
@@ -395,16 +400,17 @@ def response_dataset(
     acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
     forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
     force_map = maps.accel_forces if device_forces is not None else np.zeros((n, 0))
-    accel = np.empty((n_rec, nt, n))
+    accel, drift = np.empty((n_rec, nt, n)), np.empty((n_rec, nt, n))
     total = _floor_accelerations(
         np.ascontiguousarray(states), _entries(maps.accel), np.ascontiguousarray(forces), _entries(force_map),
-        np.ascontiguousarray(inputs[:, :, columns[acting]]), _entries(d_acc[:, acting]), accel,
+        np.ascontiguousarray(inputs[:, :, columns[acting]]), _entries(d_acc[:, acting]),
+        np.ascontiguousarray(model.building.story_heights, dtype=float), accel, drift,
     )  # fmt: skip
     if not np.isfinite(total):  # NaN and ±inf propagate through the sum
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
     histories = {
         "floor_displacement": states[:, :, :n],
-        "drift_ratio": drift_ratios(states[:, :, :n], model.building.story_heights),
+        "drift_ratio": drift,
         "floor_acceleration": accel,
         "cladding_displacement": states[:, :, n:n3],
         "cladding_velocity": states[:, :, n3 + n :],
