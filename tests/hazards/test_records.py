@@ -69,6 +69,13 @@ def test_read_glued_fixed_width_numbers(tmp_path: Path) -> None:
     np.testing.assert_allclose(read_at2(_write(tmp_path, text)).acceleration, VALUES_G * 9.80665)
 
 
+def test_unsigned_glued_numbers_are_garbled_not_split(tmp_path: Path) -> None:
+    """Fixed-width numbers glue only at a sign: "1.2.3" is not 1.2 and .3 (hypothesis found it)."""
+    text = NGA_TEXT.replace("  .1000000E-01  -.2000000E-01", "  1.2.3")
+    with pytest.raises(RecordFormatError, match=r"not a number: '1\.2\.3'"):
+        read_at2(_write(tmp_path, text))
+
+
 def test_read_cm_per_s2_units(tmp_path: Path) -> None:
     text = NGA_TEXT.replace("UNITS OF G", "UNITS OF CM/S/S")
     np.testing.assert_allclose(read_at2(_write(tmp_path, text)).acceleration, VALUES_G * 0.01)

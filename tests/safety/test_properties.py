@@ -48,6 +48,8 @@ _DT = st.one_of(st.sampled_from(["0.0100", ".005", "1E-9", "1E-300", "0", "-0.01
          per_line=1, reversed_header=False)  # found by hypothesis: DT= 1_0 was read as 1 s  # fmt: skip
 @example(series="ACCELERATION TIME SERIES IN UNITS OF G", dt="1_0", npts_delta=0, tokens=[".0E+00", ".0E+00"],
          per_line=1, reversed_header=True)  # fmt: skip
+@example(series="ACCELERATION TIME SERIES IN UNITS OF G", dt="0.0100", npts_delta=1, tokens=[".0E+00", "1.2.3"],
+         per_line=1, reversed_header=False)  # found by hypothesis: "1.2.3" was read as 1.2 and .3  # fmt: skip
 def test_at2_texts_read_to_valid_values_or_a_record_format_error(
     series: str, dt: str, npts_delta: int, tokens: list[str], per_line: int, reversed_header: bool
 ) -> None:

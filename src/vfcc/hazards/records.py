@@ -187,9 +187,13 @@ def _units_factor(label: str, header3: str) -> float:
 
 
 def _split_numbers(token: str) -> list[float] | None:
-    """Split a token (possibly two fixed-width numbers glued together) into floats; None if garbled."""
+    """Split a token (fixed-width numbers glued together) into floats; None if garbled.
+
+    Fixed-width fields glue only where a sign fills the blank before a number (``-.1234E-01-.5678E-01``),
+    so every number after the first must start with a sign: ``1.2.3`` is garbled, not 1.2 and 0.3.
+    """
     pieces = _TOKEN.findall(token)
-    if not pieces or "".join(pieces) != token:
+    if not pieces or "".join(pieces) != token or any(p[0] not in "+-" for p in pieces[1:]):
         return None
     return [_parse_float(p) for p in pieces]
 
