@@ -25,6 +25,7 @@ from vfcc.devices._kernels import FASTMATH
 from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
 from vfcc.structure.model import StateSpace, StructureModel
 
+from ._kernels import run_parallel
 from .loads import Excitation
 from .modal import ModalRun, drift_rows
 
@@ -401,11 +402,19 @@ def response_dataset(
     forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
     force_map = maps.accel_forces if device_forces is not None else np.zeros((n, 0))
     accel, drift = np.empty((n_rec, nt, n)), np.empty((n_rec, nt, n))
-    total = _floor_accelerations(
-        np.ascontiguousarray(states), _entries(maps.accel), np.ascontiguousarray(forces), _entries(force_map),
-        np.ascontiguousarray(inputs[:, :, columns[acting]]), _entries(d_acc[:, acting]),
-        np.ascontiguousarray(model.building.story_heights, dtype=float), accel, drift,
-    )  # fmt: skip
+    x, f = np.ascontiguousarray(states), np.ascontiguousarray(forces)
+    u = np.ascontiguousarray(inputs[:, :, columns[acting]])
+    heights = np.ascontiguousarray(model.building.story_heights, dtype=float)
+    x_map, f_map, u_map = _entries(maps.accel), _entries(force_map), _entries(d_acc[:, acting])
+    totals = np.zeros(n_rec)
+
+    def records(b0: int, b1: int) -> None:  # the records are independent: shared among the loop's threads
+        totals[b0] = _floor_accelerations(
+            x[b0:b1], x_map, f[b0:b1], f_map, u[b0:b1], u_map, heights, accel[b0:b1], drift[b0:b1]
+        )
+
+    run_parallel(records, n_rec)
+    total = float(totals.sum())
     if not np.isfinite(total):  # NaN and ±inf propagate through the sum
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
     histories = {
