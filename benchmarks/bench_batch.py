@@ -13,7 +13,8 @@ records per group in a batch of 64, ``lockstep_group``). Timed in the same run, 
 1 and on 2 threads (goal ≥ 1.8×), the one-record-at-a-time loop on 1 thread (``lockstep=False``, the
 reference for what the groups gain), the loop on 1 thread with groups of 4, 8 and 16 (the choice of
 ``lockstep_group``), and the whole ``simulate`` call on 2 threads (goal ≤ 30 ms per simulation), with
-every step kept and with ``keep_every=4`` (histories at 20 ms, peaks over every step). On a shared
+every step kept, with ``keep_every=4`` (histories at 20 ms, peaks over every step) and with the response
+pass (accelerations, drifts) on one thread instead of shared among the threads. On a shared
 machine the load average is recorded before and after. Writes ``results/bench_batch.json``.
 """
 
@@ -35,7 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _record import DEFAULT_RECORDS, Record, ground_motion
 from vfcc.control.cases import paper_case
-from vfcc.simulate import Excitation, _kernels, discretize, simulate
+from vfcc.simulate import Excitation, _kernels, discretize, response, simulate
 from vfcc.simulate._nonlinear import simulate_devices_compiled
 
 DT, DURATION = 0.005, 60.0
@@ -86,6 +87,12 @@ def main() -> None:
             simulate(model, excitations, devices=setup.devices, controller=setup.controller, energy=False,
                      keep_every=keep)  # fmt: skip
             record.time(f"simulate 2 threads energy=False keep_every={keep}", time.perf_counter() - t0)
+        shared = response.run_parallel  # the reference: the response pass on one thread (as before 21:55)
+        response.run_parallel = lambda run, n, threads=None: run(0, n)  # type: ignore[assignment]
+        t0 = time.perf_counter()
+        simulate(model, excitations, devices=setup.devices, controller=setup.controller, energy=False)
+        record.time("simulate 2 threads energy=False, response pass on 1 thread", time.perf_counter() - t0)
+        response.run_parallel = shared
     t1, t2 = record.best("loop 1 thread"), record.best("loop 2 thread")
     t_sim = record.best("simulate 2 threads energy=False keep_every=1")
     t_kept = record.best("simulate 2 threads energy=False keep_every=4")
@@ -95,6 +102,8 @@ def main() -> None:
     record.result("ms per simulation, loop on 2 threads", 1e3 * t2 / args.batch)
     record.result("ms per simulation, simulate on 2 threads", 1e3 * t_sim / args.batch)
     record.result("ms per simulation, simulate on 2 threads, keep_every=4", 1e3 * t_kept / args.batch)
+    t_serial = record.best("simulate 2 threads energy=False, response pass on 1 thread")
+    record.ratio("simulate: response pass on 1 thread / shared among the threads", t_serial / t_sim, "")
     for group in GROUPS:
         t_g = record.best(f"loop 1 thread, groups of {group}")
         record.result(f"ms per simulation, loop 1 thread, groups of {group}", 1e3 * t_g / args.batch)
@@ -103,6 +112,7 @@ def main() -> None:
     print(f"loop, 1 thread, one record at a time: {t_single:.2f} s ({t_single / t1:.2f}x the lockstep groups)")
     print(f"simulate (2 threads, energy=False): {t_sim:.2f} s = {1e3 * t_sim / args.batch:.1f} ms per simulation")
     print(f"  with keep_every=4: {t_kept:.2f} s = {1e3 * t_kept / args.batch:.1f} ms per simulation")
+    print(f"  with the response pass on one thread: {1e3 * t_serial / args.batch:.1f} ms per simulation")
     record.write()
 
 
