@@ -413,14 +413,15 @@ def _run_lockstep(
     n_rec, nc = u.shape[0], forces.shape[2]
     group = _kernels.lockstep_group(n_rec)
     ctrl_t = np.ascontiguousarray(controller_arrays(controller, states.shape[2])[0].T)
-    lane = (np.tile(nodes, (1, group)), np.tile(params, (1, group)), np.tile(bump, (group, 1)),
-            np.tile(has_b, group), np.tile(limits, (1, group)))  # fmt: skip
+    lane_nodes, lane_params = np.tile(nodes, (1, group)), np.tile(params, (1, group))
+    lane_bump, lane_has_bump = np.tile(bump, (group, 1)), np.tile(has_b, group)
+    lane_limits = np.tile(limits, (1, group))
 
     def run_groups(g0: int, g1: int) -> None:
         b0, b1 = g0 * group, min(g1 * group, n_rec)
         _kernels.nonlinear_kernel_lockstep(
             maps.step_t, maps.layout, maps.read_index, ctrl_t, u[b0:b1], s0[b0:b1], controller.code,
-            lane[1], device_state[b0:b1], lane[0], decay, lane[2], lane[3], lane[4], dt,
+            lane_params, device_state[b0:b1], lane_nodes, decay, lane_bump, lane_has_bump, lane_limits, dt,
             states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
         )  # fmt: skip
 
