@@ -732,5 +732,8 @@ def simulate_with_devices(
         out = simulate_devices_numpy(model, discrete, run.inputs, run.x0, devices, run.controller)
     else:
         a = state_space.A if method == "modal" else None
-        out = simulate_devices_compiled(model, discrete, run.inputs, run.x0, devices, run.controller, a=a)
+        loads = np.ascontiguousarray(run.inputs[:, :, run.columns])  # the known columns: no scan in the loop
+        out = simulate_devices_compiled(
+            model, discrete, loads, run.x0, devices, run.controller, a=a, columns=run.columns
+        )
     return _device_dataset(model, out, run.inputs, run, batch, devices, energy=energy, numpy_twin=method == "numpy")

@@ -112,9 +112,9 @@ def simulate_decimated(
     for index, (k0, k1) in enumerate(bounds):
         part = np.ascontiguousarray(inputs[:, k0 : k1 + 1])
         out = simulate_devices_compiled(
-            model, discrete, part, np.ascontiguousarray(x), devices, ctrl,
-            device_state=carry, noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]),
-        )  # fmt: skip
+            model, discrete, np.ascontiguousarray(part[:, :, run.columns]), np.ascontiguousarray(x), devices, ctrl,
+            device_state=carry, noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]), columns=run.columns,
+        )  # the run's load columns for every chunk (no scan per chunk)  # fmt: skip
         ds = _device_dataset(model, out, part, run, batch, devices, energy=energy)  # diverged: SimulationError
         x = out[0][:, -1].copy()
         template = ds if template is None else template
