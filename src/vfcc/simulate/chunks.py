@@ -25,7 +25,7 @@ import xarray as xr
 from vfcc._validation import FloatArray, positive_int
 from vfcc.control.semiactive import Controller
 from vfcc.devices.connectors import DeviceSet
-from vfcc.metrics import peak_name
+from vfcc.metrics import peak_name, time_peaks
 from vfcc.structure.model import StructureModel
 
 from . import _kernels
@@ -154,10 +154,8 @@ def _keep_chunk(
             if name in offsets:
                 values = values + np.expand_dims(offsets[name], axis)
             offsets[name] = np.take(values, -1, axis=axis)
-        if name in PEAK_HISTORIES:
-            order = [d for d in var.dims if d != "time"]
-            peak = np.abs(values).max(axis=axis)
-            peak = peak if order == ["record", PEAK_HISTORIES[name]] else peak.T
+        if name in PEAK_HISTORIES:  # (record, dim): one compiled pass, no |values| temporary
+            peak = time_peaks(ds, name)
             peaks[name] = np.maximum(peaks[name], peak) if name in peaks else peak
         kept.setdefault(name, []).append(np.take(values, rows, axis=axis))
 
