@@ -606,16 +606,30 @@ def bumper_time_step_limit(model: StructureModel, devices: DeviceSet) -> float |
 
 @dataclass(frozen=True, eq=False)
 class _Batch:
-    """A checked batch of a nonlinear run: controller, step [s], the nonzero load columns and the full
-    inputs u (B, nt, 1 + 3n), their mask, the initial states (B, 6n) and the record names."""
+    """A checked batch of a nonlinear run: controller, step [s], the nonzero load columns of
+    u = [a_g, p_w, p_b] (m,), their samples ``loads`` (B, nt, m), the mask of those columns in u, the
+    initial states (B, 6n) and the record names."""
 
     controller: Controller
     dt: float
     columns: np.ndarray
-    inputs: FloatArray
+    loads: FloatArray
     active: np.ndarray
     x0: FloatArray
     names: list[str]
+
+    @property
+    def n_steps(self) -> int:
+        """Time steps of the run (samples per record)."""
+        return int(self.loads.shape[1])
+
+    def inputs(self, k0: int = 0, k1: int | None = None) -> FloatArray:
+        """The full inputs u (B, k1 − k0 + 1, 1 + 3n) of steps k0 … k1 (default: all), zero where no load
+        acts: built per time chunk, so a long run never holds its full-width inputs at once."""
+        stop = self.n_steps if k1 is None else k1 + 1
+        out = np.zeros((self.loads.shape[0], stop - k0, self.active.size))
+        out[:, :, self.columns] = self.loads[:, k0:stop]
+        return out
 
 
 def _prepare(
@@ -633,11 +647,9 @@ def _prepare(
     if not isinstance(ctrl, Controller):
         raise InvalidInputError("controller", controller, "a vfcc.control.semiactive.Controller")
     dt, columns, loads = batch_loads(model, list(batch), duration)
-    inputs = np.zeros((len(batch), loads.shape[1], 1 + 3 * model.n))
-    inputs[:, :, columns] = loads
-    active = np.zeros(inputs.shape[2], dtype=bool)
+    active = np.zeros(1 + 3 * model.n, dtype=bool)
     active[columns] = True
-    n_rec, n_s = inputs.shape[0], 6 * model.n
+    n_rec, n_s = loads.shape[0], 6 * model.n
     x0 = np.zeros((n_rec, n_s))
     if initial_state is not None:
         x_init = as_float_array("initial_state", initial_state)
@@ -647,7 +659,7 @@ def _prepare(
     names = [exc.name or f"excitation {i + 1}" for i, exc in enumerate(batch)]
     if len(set(names)) != len(names):
         names = [f"{name} #{i + 1}" for i, name in enumerate(names)]
-    return _Batch(ctrl, dt, columns, inputs, active, x0, names)
+    return _Batch(ctrl, dt, columns, loads, active, x0, names)
 
 
 def _label(ds: xr.Dataset, devices: DeviceSet, controller: Controller) -> xr.Dataset:
@@ -728,12 +740,12 @@ def simulate_with_devices(
     run = _prepare(model, batch, devices, controller, duration, initial_state)
     state_space = model.state_space()
     discrete = discretize(state_space, run.dt, active_inputs=run.active, include_devices=True)
+    inputs = run.inputs()
     if method == "numpy":
-        out = simulate_devices_numpy(model, discrete, run.inputs, run.x0, devices, run.controller)
+        out = simulate_devices_numpy(model, discrete, inputs, run.x0, devices, run.controller)
     else:
         a = state_space.A if method == "modal" else None
-        loads = np.ascontiguousarray(run.inputs[:, :, run.columns])  # the known columns: no scan in the loop
         out = simulate_devices_compiled(
-            model, discrete, loads, run.x0, devices, run.controller, a=a, columns=run.columns
-        )
-    return _device_dataset(model, out, run.inputs, run, batch, devices, energy=energy, numpy_twin=method == "numpy")
+            model, discrete, run.loads, run.x0, devices, run.controller, a=a, columns=run.columns
+        )  # the known load columns: no scan in the loop
+    return _device_dataset(model, out, inputs, run, batch, devices, energy=energy, numpy_twin=method == "numpy")

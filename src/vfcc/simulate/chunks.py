@@ -97,8 +97,8 @@ def simulate_decimated(
     keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
     chunk_given = None if chunk_steps is None else positive_int("chunk_steps", chunk_steps)
     run = _prepare(model, batch, devices, controller, duration, initial_state)
-    ctrl, dt, inputs, x = run.controller, run.dt, run.inputs, run.x0.copy()
-    n_rec, nt, _ = inputs.shape
+    ctrl, dt, x = run.controller, run.dt, run.x0.copy()
+    n_rec, nt = run.loads.shape[0], run.n_steps
     n_s = 6 * model.n
     chunk = chunk_given if chunk_given is not None else CHUNK_VALUES // (n_rec * n_s)
     discrete = discretize(model.state_space(), dt, active_inputs=run.active, include_devices=True)
@@ -110,11 +110,11 @@ def simulate_decimated(
     template: xr.Dataset | None = None
     bounds = _chunk_bounds(nt, keep, chunk)
     for index, (k0, k1) in enumerate(bounds):
-        part = np.ascontiguousarray(inputs[:, k0 : k1 + 1])
         out = simulate_devices_compiled(
-            model, discrete, np.ascontiguousarray(part[:, :, run.columns]), np.ascontiguousarray(x), devices, ctrl,
-            device_state=carry, noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]), columns=run.columns,
+            model, discrete, np.ascontiguousarray(run.loads[:, k0 : k1 + 1]), np.ascontiguousarray(x), devices,
+            ctrl, device_state=carry, noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]), columns=run.columns,
         )  # the run's load columns for every chunk (no scan per chunk)  # fmt: skip
+        part = run.inputs(k0, k1)  # this chunk's full-width inputs, for its Dataset only
         ds = _device_dataset(model, out, part, run, batch, devices, energy=energy)  # diverged: SimulationError
         x = out[0][:, -1].copy()
         template = ds if template is None else template
