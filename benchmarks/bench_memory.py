@@ -2,7 +2,7 @@
 
 Run on demand (not a test)::
 
-    python benchmarks/bench_memory.py [--duration 600] [--keep 50]
+    python benchmarks/bench_memory.py [--duration 600] [--keep 50] [--reference-src OLD/src]
 
 The case is the longest run of ``vfcc reproduce``: sac20 passive-on (40 LuGre connections, bumpers)
 under a 600-s load at the wind step dt = 2 ms (300 000 steps; here a seeded band-limited ground motion
@@ -14,7 +14,9 @@ process, which reports its peak resident memory (``resource.getrusage``, kB) and
 - ``keep_every = k``: histories every k-th step (0.1 s for k = 50), peaks over every step
   (``vfcc.simulate.chunks``).
 
-The peaks of the two runs are compared (they must be equal). Writes ``results/bench_memory.json``.
+The peaks of the two runs are compared (they must be equal). With ``--reference-src OLD/src`` (another
+checkout's ``src``) the ``keep_every = k`` run is repeated on that code in the same benchmark run, for
+the ratio reference / this of its peak memory and time. Writes ``results/bench_memory.json``.
 """
 
 from __future__ import annotations
@@ -61,9 +63,9 @@ print(json.dumps({{"wall_s": wall, "peak_rss_mb": resource.getrusage(resource.RU
 """
 
 
-def _run(duration: float, keep: int) -> dict[str, object]:
+def _run(duration: float, keep: int, src: Path | None = None) -> dict[str, object]:
     code = _CHILD.format(dt=DT)
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    env = {**os.environ, "PYTHONPATH": str(src or Path(__file__).resolve().parents[1] / "src")}
     out = subprocess.run([sys.executable, "-c", code, str(duration), str(keep)], capture_output=True, text=True,
                          env=env, check=True)  # fmt: skip
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -73,6 +75,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--duration", type=float, default=600.0)
     parser.add_argument("--keep", type=int, default=50)
+    parser.add_argument("--reference-src", type=Path, default=None, help="src/ of the code to compare with")
     args = parser.parse_args()
     record = Record("bench_memory", f"sac20 ON, {args.duration:g} s at {DT} s: whole histories vs every k-th step")
     runs = {}
@@ -88,6 +91,16 @@ def main() -> None:
     gaps = {k: abs(kept["peaks"][k] - v) / abs(v) for k, v in whole["peaks"].items() if v == v and v != 0.0}  # type: ignore[index, union-attr]
     record.result("max relative difference of the peaks", max(gaps.values()))
     print(f"peaks equal within {max(gaps.values()):.1e} (relative)")
+    if args.reference_src is not None:
+        ref = _run(args.duration, args.keep, args.reference_src.resolve())
+        record.time(f"reference simulate keep_every={args.keep}", float(ref["wall_s"]))  # type: ignore[arg-type]
+        record.result(f"reference keep_every={args.keep}", {**ref, "src": str(args.reference_src)})
+        ratio = float(ref["peak_rss_mb"]) / float(kept["peak_rss_mb"])  # type: ignore[arg-type]
+        record.ratio(f"peak RSS reference / this, keep_every={args.keep}", ratio, "")
+        record.ratio(f"wall reference / this, keep_every={args.keep}", float(ref["wall_s"]) / float(kept["wall_s"]), "")  # type: ignore[arg-type]
+        same = all(ref["peaks"][k] == v for k, v in kept["peaks"].items() if v == v)  # type: ignore[index, union-attr]
+        print(f"reference keep_every={args.keep}: {ref['wall_s']:.1f} s, peak RSS {ref['peak_rss_mb']:.0f} MB "
+              f"(reference / this {ratio:.2f}); peaks identical: {same}")  # fmt: skip
     record.write()
 
 
