@@ -28,7 +28,7 @@ from vfcc.control.cases import CaseBuilder, ConnectionParameters
 from vfcc.control.semiactive import resolve_case
 from vfcc.design.procedure import Design
 from vfcc.errors import InvalidInputError
-from vfcc.hazards.excitations import HazardSpec, SeismicHazard, hazard_loading
+from vfcc.hazards.excitations import HazardSpec, Loading, SeismicHazard, hazard_loading
 from vfcc.hazards.suite import MotionSuite
 from vfcc.project import Project
 
@@ -47,6 +47,7 @@ __all__ = [
     "run_hazard",
     "run_project",
     "shared_builder",
+    "task_loading",
     "verification_table",
 ]
 
@@ -230,16 +231,38 @@ def task_cost(task: HazardTask) -> float:
     return length / dt * task.project.model.n * len(task.cases)
 
 
-def run_hazard(task: HazardTask, tick: ProgressCallback) -> HazardOutcome:
-    """Every case of one hazard through the case runner (:func:`vfcc.study.case_runner.run_case_batch`)."""
+def task_loading(task: HazardTask) -> Loading:
+    """The loading every case of ``task`` simulates: its hazard on the VFCC model at the project's time step
+    (:func:`vfcc.hazards.excitations.hazard_loading`)."""
+    dt = task.project.numerics.time_steps[task.hazard.kind]
+    return hazard_loading(task.hazard, task.case_builder().vfcc_model, dt=dt)
+
+
+def run_hazard(
+    task: HazardTask, tick: ProgressCallback, *, cases: Sequence[str] | None = None, loading: Loading | None = None
+) -> HazardOutcome:
+    """Cases of one hazard through the case runner (:func:`vfcc.study.case_runner.run_case_batch`).
+
+    Parameters
+    ----------
+    task:
+        The hazard, its project, connection and cases.
+    tick:
+        Called with a label after each case.
+    cases:
+        The cases to run (default: every case of ``task``, in order); a subset gives a partial outcome
+        that :func:`merge_outcomes` joins with the others.
+    loading:
+        The hazard's loading when already built (:func:`task_loading`; default: built here).
+    """
     t0 = time.perf_counter()
     project = task.project
     builder = task.case_builder()
-    loading = hazard_loading(task.hazard, builder.vfcc_model, dt=project.numerics.time_steps[task.hazard.kind])
+    loading = task_loading(task) if loading is None else loading
     n = project.numerics
     history = n.history_dt(task.hazard.kind) if n.save_histories else None
     results: dict[str, CaseResult] = {}
-    for case in task.cases:
+    for case in task.cases if cases is None else cases:
         (results[case],) = run_case_batch(builder.setup(case), [loading], history=history)
         tick(f"{project.name} {task.hazard.name} {case.upper()}")
     factor = task.scale_factor if task.scale_factor is not None else loading.scale_factor

@@ -7,6 +7,7 @@ responses of Tables 3–4 and the indices J1, J2 of Table 5, the peak profiles o
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -20,7 +21,14 @@ from vfcc._validation import positive_float
 from vfcc.control.cases import CaseOptions, ConnectionParameters
 from vfcc.errors import InvalidInputError, UnknownPresetError
 from vfcc.hazards.blast import BlastScenario, blast_preset
-from vfcc.hazards.excitations import DEFAULT_TIME_STEPS, WIND_FIELD_DT, HazardSpec, WindHazard, hazard_loading
+from vfcc.hazards.excitations import (
+    DEFAULT_TIME_STEPS,
+    WIND_FIELD_DT,
+    HazardSpec,
+    Loading,
+    WindHazard,
+    hazard_loading,
+)  # fmt: skip
 from vfcc.hazards.suite import MotionSuite
 from vfcc.hazards.wind import WindSite
 from vfcc.project import DEFAULT_HISTORY_DTS, Project, load_project
@@ -31,7 +39,15 @@ from vfcc.structure import PRESET_NAMES, get_preset
 from .case_runner import PEAK_RUN_KEEP_EVERY, CaseResult, run_case_batch
 from .executor import STUDY_EXECUTOR, Executor, ProgressCallback, check_executor, run_tasks
 from .paper_tables import HAZARDS
-from .pipeline import HazardOutcome, HazardTask, hazard_tasks, project_connection, run_hazard, task_cost
+from .pipeline import (
+    HazardOutcome,
+    HazardTask,
+    hazard_tasks,
+    project_connection,
+    run_hazard,
+    task_cost,
+    task_loading,
+)  # fmt: skip
 
 #: The paper's cases (no LQR under blast).
 STUDY_CASES: tuple[str, ...] = ("UN", "ON", "LQR")
@@ -296,24 +312,68 @@ def _is_base(variant: _Variant, hazard: HazardSpec) -> bool:
 
 @dataclass(frozen=True, eq=False)
 class _StudyTask:
-    """A design run (``hazard`` None), one hazard task of the pipeline, or one sensitivity re-run
-    (``variant``) of that hazard, with the study's config; ``histories``: (folder, provenance) where the
-    worker writes the hazard's histories itself."""
+    """A design run (``hazard`` None), one case (``case``) or every case (``case`` None) of a hazard task
+    of the pipeline, or one sensitivity re-run (``variant``) of that hazard, with the study's config;
+    ``histories``: (folder, provenance) where the worker writes the hazard's histories itself;
+    ``loadings``: where the case tasks of one hazard on threads of this process share its loading, with
+    ``loading_users`` the number of them (None: the task builds its own)."""
 
     building: str
     config: StudyConfig
     hazard: HazardTask | None = None
     variant: _Variant | None = None
     histories: tuple[Path, Provenance] | None = None
+    case: str | None = None
+    loadings: _SharedLoadings | None = None
+    loading_users: int = 1
+
+
+class _SharedLoadings:
+    """The loadings of hazard tasks whose cases run as tasks of their own on threads of this process: built
+    once, by the first case task that needs it (the others of that hazard wait for it), and dropped when
+    the last of its ``users`` has taken it (a wind loading of sac20 is ≈ 0.1 GB and ≈ 1 s to build)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._entries: dict[int, list[Any]] = {}  # id(task) -> [lock, loading or None, users left]
+
+    def take(self, task: HazardTask, users: int) -> Loading:
+        """The loading of ``task`` (:func:`vfcc.study.pipeline.task_loading`), shared by ``users`` takers."""
+        if users <= 1:
+            return task_loading(task)
+        with self._lock:
+            entry = self._entries.setdefault(id(task), [threading.Lock(), None, users])
+        try:
+            with entry[0]:
+                if entry[1] is None:
+                    entry[1] = task_loading(task)
+                return entry[1]
+        finally:
+            with self._lock:
+                entry[2] -= 1
+                if entry[2] <= 0:
+                    self._entries.pop(id(task), None)
+
+    def __reduce__(self) -> tuple[type, tuple[()]]:
+        """Pickled as an empty one (a task sent to a worker process builds its own loading)."""
+        return (_SharedLoadings, ())
+
+
+#: Relative cost of a case per time step and story [-], to start the longest tasks first (MEASURED: thread
+#: CPU of the study's tasks on 2 threads, 22:53 UTC, load 5: 600-s wind runs of sac20 UN 0.6, ON 1.25, LQR
+#: 1.4 s per 10^6 steps × stories, of sac9 0.45, 1.1, 1.15); other cases 1.
+CASE_COSTS: dict[str, float] = {"un": 0.45, "on": 1.0, "lqr": 1.1}
+#: Cost of a design run in the units of :func:`_cost` (MEASURED alike: ≈ 1.7 s CPU for either building).
+DESIGN_COST = 1.5e6
 
 
 def _cost(task: _StudyTask) -> float:
-    """Relative cost (steps × stories × cases) to schedule the longest tasks first."""
+    """Relative cost (steps × stories × :data:`CASE_COSTS`) to schedule the longest tasks first."""
     if task.hazard is None:
-        return 1e6 * get_preset(task.building).building.n_stories
-    if task.variant is not None:
-        return task_cost(task.hazard) / len(task.hazard.cases)
-    return task_cost(task.hazard)
+        return DESIGN_COST
+    cases = [task.variant.case] if task.variant is not None else [task.case] if task.case else task.hazard.cases
+    per_case = task_cost(task.hazard) / len(task.hazard.cases)
+    return per_case * sum(CASE_COSTS.get(c.lower(), 1.0) for c in cases)
 
 
 #: Memory a linear (UN) run holds while it runs [bytes] per step and story, and per step (MEASURED in fresh
@@ -347,7 +407,7 @@ def _memory(task: _StudyTask) -> float:
         return 0.0
     h, n = task.hazard, task.hazard.project.model.n
     steps = (getattr(h.hazard, "duration", None) or 60.0) / h.project.numerics.time_steps[h.hazard.kind]
-    cases = (task.variant.case,) if task.variant is not None else h.cases
+    cases = (task.variant.case,) if task.variant is not None else (task.case,) if task.case else h.cases
     return max(run_memory(c.lower(), steps, n) for c in cases)
 
 
@@ -389,11 +449,26 @@ def _run_study_task(task: _StudyTask, tick: ProgressCallback) -> Any:
         peaks = _run_variant(task.hazard, task.variant)
         tick(f"{task.building} {task.hazard.hazard.name} sensitivity")
         return peaks
-    run = _as_hazard_run(task.building, run_hazard(task.hazard, tick))
+    cases = None if task.case is None else (task.case,)
+    loadings = task.loadings or _SharedLoadings()
+    loading = loadings.take(task.hazard, task.loading_users)
+    run = _as_hazard_run(task.building, run_hazard(task.hazard, tick, cases=cases, loading=loading))
+    del loading
     if task.histories is None or not run.responses:
         return run
     files = write_run_histories(run, *task.histories)  # compressed here, beside the other simulations
     return replace(run, responses={}, history_files=files)
+
+
+def _merged_run(parts: Sequence[HazardRun]) -> HazardRun:
+    """One hazard's run from the runs of its cases (in the order of its cases): every case's responses,
+    peaks, profiles, errors and history files; ``runtime`` the sum of the cases' [s]."""
+    def joined(name: str) -> dict[str, Any]:
+        return {case: value for part in parts for case, value in getattr(part, name).items()}
+
+    return replace(parts[0], responses=joined("responses"), peaks=joined("peaks"), profiles=joined("profiles"),
+                   errors=joined("errors"), history_files=joined("history_files"),
+                   runtime=sum(p.runtime for p in parts))  # fmt: skip
 
 
 def suite_records(suites: Mapping[str, MotionSuite], root: Path | None) -> list[RecordFile]:
@@ -509,7 +584,7 @@ def run_study(
     designs: dict[str, object] = {}
     connections: dict[str, ConnectionParameters] = {}
     suites: dict[str, MotionSuite] = {}
-    tasks: list[_StudyTask] = []
+    hazards: list[_StudyTask] = []  # the hazard tasks, in the order of the buildings and cfg.hazards
     # the buildings' suites (records, spectra, scale factors) and LQR gains, side by side on threads
     prepared = run_tasks(_prepare_building, [(b, cfg) for b in cfg.buildings], workers=workers,
                          executor="threads")  # fmt: skip
@@ -519,17 +594,20 @@ def run_study(
         connections[building] = connection
         if suite is not None:
             suites[building] = suite
-        tasks += [_StudyTask(building, cfg, t) for t in hazard_list]
-    histories = None
+        hazards += [_StudyTask(building, cfg, t) for t in hazard_list]
     history_dir = cfg.history_dir
     if history_dir is not None and cfg.save_histories:
         Path(history_dir).mkdir(parents=True, exist_ok=True)
         prov = provenance or Provenance.current()
         records = prov.records or tuple(suite_records(suites, cfg.record_dir))
-        histories = (Path(history_dir), replace(prov, records=records))
-        tasks = [replace(t, histories=histories) for t in tasks]
+        hazards = [replace(t, histories=(Path(history_dir), replace(prov, records=records))) for t in hazards]
+    # every case of every hazard is a task of its own (the longest no longer holds up its hazard's others);
+    # on threads its cases share the hazard's loading
+    shared = _SharedLoadings() if workers > 1 and executor == "threads" else None
+    tasks = [replace(t, case=c, loadings=shared, loading_users=len(t.hazard.cases) if shared else 1)
+             for t in hazards if t.hazard is not None for c in t.hazard.cases]  # fmt: skip
     plans: dict[int, list[_SensitivityRow]] = {}
-    for i, t in enumerate(list(tasks)):  # each re-run is a task of its own (both cores share them)
+    for i, t in enumerate(hazards):  # each re-run is a task of its own (both cores share them)
         assert t.hazard is not None
         plans[i] = _sensitivity_plan(t.hazard.hazard, t.hazard.project.case_options) if cfg.sensitivity else []
         variants = dict.fromkeys(v for row in plans[i] for v in row.runs if not _is_base(v, t.hazard.hazard))
@@ -538,11 +616,12 @@ def run_study(
     results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
                         memory=_memory, memory_budget=STUDY_MEMORY_BUDGET)  # fmt: skip
     done = list(zip(tasks, results, strict=True))
-    runs = {i: r for i, (t, r) in enumerate(done) if t.hazard is not None and t.variant is None}
+    runs = {i: _merged_run([r for u, r in done if u.hazard is t.hazard and u.case is not None])
+            for i, t in enumerate(hazards)}  # fmt: skip
     designs.update({t.building: r for t, r in done if t.hazard is None})
     sensitivity: list[dict[str, object]] = []
     for i, rows in plans.items():
-        t = tasks[i]
+        t = hazards[i]
         assert t.hazard is not None
         variant_peaks = {u.variant: r for u, r in done if u.hazard is t.hazard and u.variant is not None}
         sensitivity += _sensitivity_rows(t.building, rows, t.hazard.hazard, runs[i], variant_peaks)

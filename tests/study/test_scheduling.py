@@ -1,0 +1,78 @@
+"""How ``vfcc reproduce`` schedules its work: every case of a hazard is a task of its own, the cases of a
+hazard share its loading on threads, and the tasks are started longest first.
+
+Independent references: the hazard's own run through :func:`vfcc.study.pipeline.run_hazard` with every
+case in one call (the pipeline's path, no splitting); the number of loadings built is counted at the
+factory itself.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import vfcc.study.runner as runner
+from vfcc.study.pipeline import run_hazard
+
+SMALL = dict(buildings=("sac9",), hazards=("EQ5", "Blast"), record_duration=1.0, synthetic_duration=2.0,
+             blast_duration=0.3, save_histories=True, sensitivity=False, run_design=False)  # fmt: skip
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_runs_joined_from_case_tasks_equal_the_whole_hazard_run(workers: int) -> None:
+    cfg = runner.StudyConfig(**SMALL)  # type: ignore[arg-type]
+    labels: list[str] = []
+    result = runner.run_study(cfg, workers=workers, progress=labels.append)
+    assert sorted(labels) == sorted(["sac9 EQ5 UN", "sac9 EQ5 ON", "sac9 EQ5 LQR", "sac9 Blast UN", "sac9 Blast ON"])
+    _, _, tasks, _ = runner._prepare_building(("sac9", cfg), lambda label: None)
+    for task in tasks:
+        whole = runner._as_hazard_run("sac9", run_hazard(task, lambda label: None))
+        run = result.run("sac9", task.hazard.name)
+        assert list(run.peaks) == list(whole.peaks) == [c.upper() for c in task.cases]  # the cases' order
+        for case, peaks in whole.peaks.items():  # equal up to the summation order of threaded BLAS here
+            assert run.peaks[case] == pytest.approx(peaks, rel=1e-12, abs=0)
+            for name, values in whole.profiles[case].items():
+                np.testing.assert_allclose(run.profiles[case][name], values, rtol=1e-12, atol=0)
+        assert list(run.responses) == list(whole.responses)
+        for case, ds in whole.responses.items():
+            drift = ds["drift_ratio"].values
+            peak = float(np.max(np.abs(drift)))
+            np.testing.assert_allclose(run.responses[case]["drift_ratio"].values, drift, rtol=0, atol=1e-6 * peak)
+        assert (run.excitation_name, run.source, run.note) == (whole.excitation_name, whole.source, whole.note)
+
+
+def test_shared_loading_is_built_once_for_its_takers_and_then_dropped(monkeypatch: pytest.MonkeyPatch) -> None:
+    built: list[object] = []
+
+    def loading(task: object) -> object:
+        time.sleep(0.05)  # the other takers arrive while it is built
+        built.append(task)
+        return ("loading of", task)
+
+    monkeypatch.setattr(runner, "task_loading", loading)
+    shared = runner._SharedLoadings()
+    task = object()
+    got: list[object] = []
+    threads = [threading.Thread(target=lambda: got.append(shared.take(task, 3))) for _ in range(3)]  # type: ignore[arg-type]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert built == [task] and got == [("loading of", task)] * 3
+    assert not shared._entries  # the last taker dropped it
+    shared.take(task, 1)  # a task with one taker builds its own and keeps nothing
+    assert len(built) == 2 and not shared._entries
+
+
+def test_longest_cases_start_first() -> None:
+    cfg = runner.StudyConfig(buildings=("sac20",), hazards=("Wind", "EQ1"))
+    _, _, tasks, _ = runner._prepare_building(("sac20", cfg), lambda label: None)
+    wind, quake = (runner._StudyTask("sac20", cfg, t) for t in tasks)
+    cost = {(t.hazard.hazard.name, c): runner._cost(replace(t, case=c))
+            for t in (wind, quake) for c in t.hazard.cases}  # fmt: skip
+    assert cost["Wind", "lqr"] > cost["Wind", "on"] > cost["Wind", "un"] > cost["EQ1", "lqr"]
+    assert runner._cost(runner._StudyTask("sac20", cfg)) < cost["Wind", "un"]  # a design: ≈ 2 s
