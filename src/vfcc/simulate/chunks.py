@@ -50,9 +50,12 @@ PEAK_HISTORIES: dict[str, str] = {
     "device_force": "node",
     "command": "node",
 }
-#: Full-step values (records × steps × states) held at once [-] (ASSUMED: 3e6 ≈ 24 MB of states, so a
-#: chunk's arrays stay ≈ 0.1 GB for any batch); a chunk has at least ``keep_every`` steps.
-CHUNK_VALUES = 3_000_000
+#: Full-step values (records × steps × states) held at once [-] (ASSUMED: 1.5e6 ≈ 12 MB of states, so a
+#: chunk's arrays stay ≈ 50 MB for any batch; a chunk has at least ``keep_every`` steps). A memory / CPU
+#: trade: measured on a 600-s sac20 wind ON run (300 001 steps, one record), chunks of 25 000 steps (3e6)
+#: held 96 MB more at their peak than chunks of 12 500 steps (1.5e6), which cost ≈ 10 ms CPU per extra
+#: chunk (+0.12 s of ≈ 7 s).
+CHUNK_VALUES = 1_500_000
 _CUMULATIVE = ("input_energy", "viscous_energy", "dissipated_energy")
 
 
