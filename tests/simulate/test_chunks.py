@@ -88,10 +88,8 @@ def test_keep_every_must_be_a_positive_integer(value: object) -> None:
         simulate(setup.model, _records(1.0), devices=setup.devices, keep_every=value)  # type: ignore[arg-type]
 
 
-def test_keep_every_needs_devices_and_the_compiled_loop() -> None:
-    setup = paper_case("sac9", "on")
-    with pytest.raises(InvalidInputError, match="keep_every"):
-        simulate(setup.model, _records(1.0), keep_every=5)
+def test_keep_every_with_devices_needs_the_compiled_loop() -> None:
+    setup = paper_case("sac9", "on")  # linear runs accept keep_every too: tests/simulate/test_linear_keep_every.py
     with pytest.raises(InvalidInputError, match="method"):
         simulate(setup.model, _records(1.0), devices=setup.devices, keep_every=5, method="numpy")
 

@@ -142,35 +142,129 @@ def _modal_core(
     the outputs are floor displacements and ``drift[k, i] = (out[k, i] − out[k, i−1]) / heights[i]``
     (out[k, −1] = 0) is formed in the same pass.
     """
-    m = inputs.shape[1]
     nt = inputs.shape[0]
     block = wbuf.shape[0] - 1
-    blas = m != 1
     coef = np.ascontiguousarray(pair_coef.T)
-    q0 = np.zeros((block + 1 if blas else 1, w0.shape[0]))  # the drives of a block (m != 1)
+    q0 = np.zeros((block + 1 if inputs.shape[1] != 1 else 1, w0.shape[0]))  # the drives of a block (m != 1)
     q1 = np.zeros_like(q0)
     wbuf[block] = w0
     for k0 in range(0, nt, block):
         k1 = min(k0 + block, nt)
-        wbuf[0] = wbuf[block]  # the state before the block (w0 for the first)
-        s = max(k0, 1)  # the first step with a drive: w_k (k >= 1) takes u_{k-1} and u_k
-        if blas and m > 0 and s < k1:
-            np.dot(inputs[s - 1 : k1 - 1], p0t, q0[s - k0 + 1 : k1 - k0 + 1])
-            np.dot(inputs[s:k1], p1t, q1[s - k0 + 1 : k1 - k0 + 1])
-        for ll in range(1, k1 - k0 + 1):
-            k = k0 + ll - 1
-            if k == 0:
-                wbuf[1] = w0
-            elif blas:  # q0 + q1 = q0 * 1 + q1 * 1 exactly
-                _modal_step(coef, single_coef, q0[ll], q1[ll], 1.0, 1.0, wbuf[ll - 1], wbuf[ll])
-            else:
-                _modal_step(coef, single_coef, p0t[0], p1t[0], inputs[k - 1, 0], inputs[k, 0], wbuf[ll - 1], wbuf[ll])
+        _step_block(coef, single_coef, p0t, p1t, inputs, w0, wbuf, q0, q1, k0, k1)
         if out.shape[0] > 0:
             np.dot(wbuf[1 : k1 - k0 + 1], c_t, out[k0:k1])
             if drift.shape[0] > 0:
                 drift_rows(out, heights, k0, k1, drift)
         wbuf[block] = wbuf[k1 - k0]
     return np.sum(wbuf[block])
+
+
+@njit(cache=True, nogil=True)
+def _step_block(
+    coef: FloatArray,
+    single_coef: FloatArray,
+    p0t: FloatArray,
+    p1t: FloatArray,
+    inputs: FloatArray,
+    w0: FloatArray,
+    wbuf: FloatArray,
+    q0: FloatArray,
+    q1: FloatArray,
+    k0: int,
+    k1: int,
+) -> None:  # pragma: no cover - compiled
+    """The steps k0 <= k < k1 of :func:`_modal_core` into rows 1… of ``wbuf``, from the state before the
+    block in its last row (w0 for the first block); ``q0``, ``q1`` (L + 1, N) hold the BLAS drives of
+    the block when there are several inputs (``coef`` (4, P): the 2×2 blocks transposed)."""
+    m = inputs.shape[1]
+    blas = m != 1
+    wbuf[0] = wbuf[wbuf.shape[0] - 1]  # the state before the block (w0 for the first)
+    s = max(k0, 1)  # the first step with a drive: w_k (k >= 1) takes u_{k-1} and u_k
+    if blas and m > 0 and s < k1:
+        np.dot(inputs[s - 1 : k1 - 1], p0t, q0[s - k0 + 1 : k1 - k0 + 1])
+        np.dot(inputs[s:k1], p1t, q1[s - k0 + 1 : k1 - k0 + 1])
+    for ll in range(1, k1 - k0 + 1):
+        k = k0 + ll - 1
+        if k == 0:
+            wbuf[1] = w0
+        elif blas:  # q0 + q1 = q0 * 1 + q1 * 1 exactly
+            _modal_step(coef, single_coef, q0[ll], q1[ll], 1.0, 1.0, wbuf[ll - 1], wbuf[ll])
+        else:
+            _modal_step(coef, single_coef, p0t[0], p1t[0], inputs[k - 1, 0], inputs[k, 0], wbuf[ll - 1], wbuf[ll])
+
+
+@njit(cache=True, nogil=True)
+def _modal_kept_core(
+    pair_coef: FloatArray,
+    single_coef: FloatArray,
+    p0t: FloatArray,
+    p1t: FloatArray,
+    inputs: FloatArray,
+    w0: FloatArray,
+    wbuf: FloatArray,
+    c_x: FloatArray,
+    heights: FloatArray,
+    c_y: FloatArray,
+    loads: FloatArray,
+    d_y: FloatArray,
+    keep: int,
+    kept_x: FloatArray,
+    kept_drift: FloatArray,
+    kept_y: FloatArray,
+    peak_drift: FloatArray,
+    peak_y: FloatArray,
+) -> float:  # pragma: no cover - compiled
+    """The steps of :func:`_modal_core` (same blocks, same arithmetic) keeping only every ``keep``-th step
+    of the outputs, and their peaks over EVERY step. Returns the sum of the last w (non-finite if any w is).
+
+    Per block of L = ``wbuf.shape[0]`` − 1 steps: the floor displacements x = w @ ``c_x`` (N, n) and their
+    drift ratios (story ``heights`` (n,) [m], :func:`drift_rows`), the other outputs y = w @ ``c_y``
+    (N, r), plus ``loads`` (nt, a) @ ``d_y`` (a, r_d) added to the first r_d columns of y (a = 0: none).
+    ``peak_drift`` (n,) and ``peak_y`` (r,) get max |·| over every step (a NaN propagates); the rows of
+    steps k = 0, keep, 2 keep… go to row k / keep of ``kept_x`` (n_kept, n), ``kept_drift``, ``kept_y``.
+    """
+    nt = inputs.shape[0]
+    block = wbuf.shape[0] - 1
+    coef = np.ascontiguousarray(pair_coef.T)
+    q0 = np.zeros((block + 1 if inputs.shape[1] != 1 else 1, w0.shape[0]))
+    q1 = np.zeros_like(q0)
+    x = np.empty((block, c_x.shape[1]))
+    drift = np.empty_like(x)
+    y = np.empty((block, c_y.shape[1]))
+    du = np.empty((block, d_y.shape[1]))
+    peak_drift[:] = 0.0
+    peak_y[:] = 0.0
+    wbuf[block] = w0
+    for k0 in range(0, nt, block):
+        k1 = min(k0 + block, nt)
+        nb = k1 - k0
+        _step_block(coef, single_coef, p0t, p1t, inputs, w0, wbuf, q0, q1, k0, k1)
+        np.dot(wbuf[1 : nb + 1], c_x, x[:nb])
+        drift_rows(x, heights, 0, nb, drift)
+        np.dot(wbuf[1 : nb + 1], c_y, y[:nb])
+        if loads.shape[1] > 0:
+            np.dot(loads[k0:k1], d_y, du[:nb])
+            for ll in range(nb):
+                for i in range(du.shape[1]):
+                    y[ll, i] += du[ll, i]
+        _running_peaks(drift, nb, peak_drift)
+        _running_peaks(y, nb, peak_y)
+        for k in range(k0 + (-k0) % keep, k1, keep):
+            kept_x[k // keep] = x[k - k0]
+            kept_drift[k // keep] = drift[k - k0]
+            kept_y[k // keep] = y[k - k0]
+        wbuf[block] = wbuf[nb]
+    return np.sum(wbuf[block])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _running_peaks(values: FloatArray, rows: int, peak: FloatArray) -> None:  # pragma: no cover - compiled
+    """peak[j] = max(peak[j], max_{l < rows} |values[l, j]|); a NaN propagates (as metrics' one-pass peaks)."""
+    for ll in range(rows):
+        for j in range(peak.shape[0]):
+            a = abs(values[ll, j])
+            if a > peak[j] or a != a:
+                peak[j] = a
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -311,6 +405,65 @@ class ModalRun:
 
         run_parallel(run, len(records))
         return out, totals, drift
+
+    def kept_outputs(
+        self,
+        c_x: FloatArray,
+        heights: FloatArray,
+        c_y: FloatArray,
+        loads: FloatArray | None,
+        d_y: FloatArray | None,
+        keep: int,
+    ) -> KeptOutputs:
+        """The outputs of every record at the steps 0, ``keep``, 2 ``keep``… and their peaks over every step,
+        from one pass (in threads over the records; nothing of full length is stored).
+
+        ``c_x`` (n × N, on the physical state) gives the floor displacements, whose drift ratios with story
+        ``heights`` (n,) [m] come from the same pass; ``c_y`` (r × N) the other outputs, plus ``loads``
+        (B, nt, a) @ ``d_y``ᵀ (``d_y`` (r_d × a)) on their first r_d rows (None: no load term).
+        """
+        t = self.form.T[:, self.order]
+        cx_t = np.ascontiguousarray((c_x @ t).T)
+        cy_t = np.ascontiguousarray((c_y @ t).T)
+        n_rec, nt = self.shape
+        n_kept = (nt - 1) // keep + 1
+        h = np.ascontiguousarray(heights, dtype=float)
+        u = np.zeros((n_rec, nt, 0)) if loads is None or d_y is None else loads
+        du_t = np.zeros((0, 0)) if loads is None or d_y is None else np.ascontiguousarray(d_y.T)
+        r = KeptOutputs(
+            floor=np.empty((n_rec, n_kept, cx_t.shape[1])),
+            drift=np.empty((n_rec, n_kept, cx_t.shape[1])),
+            other=np.empty((n_rec, n_kept, cy_t.shape[1])),
+            drift_peak=np.empty((n_rec, cx_t.shape[1])),
+            other_peak=np.empty((n_rec, cy_t.shape[1])),
+            totals=np.empty(n_rec),
+        )
+        f = self.form
+
+        def run(b0: int, b1: int) -> None:
+            wbuf = np.empty((min(OUTPUT_BLOCK, nt) + 1, cx_t.shape[0]))
+            for b in range(b0, b1):
+                r.totals[b] = _modal_kept_core(
+                    f.pair_coef, f.single_coef, self.p0t[b], self.p1t[b], self.loads[b], self.w0[b], wbuf,
+                    cx_t, h, cy_t, u[b], du_t, keep, r.floor[b], r.drift[b], r.other[b], r.drift_peak[b],
+                    r.other_peak[b],
+                )  # fmt: skip
+
+        run_parallel(run, n_rec)
+        return r
+
+
+@dataclass(frozen=True, eq=False)
+class KeptOutputs:
+    """Outputs of :meth:`ModalRun.kept_outputs`: histories at the kept steps (B, n_kept, ·), peaks over
+    every step (B, ·) and the sum of each record's last modal state (B,) (non-finite if any state is)."""
+
+    floor: FloatArray
+    drift: FloatArray
+    other: FloatArray
+    drift_peak: FloatArray
+    other_peak: FloatArray
+    totals: FloatArray
 
 
 def modal_run(

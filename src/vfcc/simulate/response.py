@@ -23,6 +23,7 @@ from vfcc._validation import FloatArray, positive_float
 from vfcc.budget import check_memory
 from vfcc.devices._kernels import FASTMATH
 from vfcc.errors import InvalidInputError, ShapeMismatchError, SimulationError
+from vfcc.metrics import peak_name, time_peaks
 from vfcc.structure.model import StateSpace, StructureModel
 
 from ._kernels import run_parallel
@@ -326,6 +327,14 @@ def _lazy(array: BackendArray) -> indexing.MemoryCachedArray:
     return indexing.MemoryCachedArray(indexing.LazilyIndexedArray(array))
 
 
+def _load_columns(loads: FloatArray, acting: np.ndarray) -> FloatArray:
+    """loads[:, :, acting] as a C-contiguous array; ``loads`` itself (no copy) when ``acting`` (increasing)
+    is every column, as for the 20 floor loads of a wind run (48 MB for 600 s of sac20 at 2 ms)."""
+    if acting.size == loads.shape[2] and loads.flags.c_contiguous:
+        return loads
+    return np.ascontiguousarray(loads[:, :, acting])
+
+
 def modal_response_dataset(
     model: StructureModel,
     state_space: StateSpace,
@@ -354,7 +363,7 @@ def modal_response_dataset(
     maps = output_maps(model, state_space)
     d_acc = maps.accel_loads[:, columns]
     acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
-    u = np.ascontiguousarray(loads[:, :, acting]) if acting.size else None
+    u = _load_columns(loads, acting) if acting.size else None
     eye = np.eye(6 * n)
     later = ModalOutputs(
         run,
@@ -369,6 +378,73 @@ def modal_response_dataset(
     where = np.flatnonzero(columns == 0)
     a_g = loads[:, :, where[0]] if where.size else np.zeros((n_rec, nt))
     return _assemble(model, histories, a_g, dt, names, sources)
+
+
+def modal_kept_dataset(
+    model: StructureModel,
+    state_space: StateSpace,
+    run: ModalRun,
+    loads: FloatArray,
+    columns: np.ndarray,
+    dt: float,
+    keep: int,
+    *,
+    names: Sequence[str],
+    sources: Sequence[str],
+    peaks: Mapping[str, str],
+) -> xr.Dataset:
+    """The response Dataset of a modal run at every ``keep``-th step, from one pass over the steps.
+
+    The variables and semantics of ``simulate(..., keep_every=k)`` with devices
+    (:func:`vfcc.simulate.chunks.simulate_decimated`): the histories at the steps 0, k, 2k… (time axis
+    0, k dt, 2k dt… [s]), ``<variable>_peak`` (record, story | floor | node) = max over EVERY step of
+    |variable| for the histories named in ``peaks`` (name → dimension), attributes ``keep_every`` and
+    ``history_dt`` [s]. Values equal the full run's (:func:`modal_response_dataset`) at those steps:
+    the same blocks and products; the load term of the floor accelerations is summed per block instead
+    of over the whole run (round-off of the products only). ``loads`` (B, nt, m) are the samples of the
+    load columns ``columns``; non-finite histories raise :class:`~vfcc.errors.SimulationError`.
+    """
+    n, n3 = model.n, model.n_dof
+    n_rec = run.shape[0]
+    eye = np.eye(6 * n)
+    maps = output_maps(model, state_space)
+    d_acc = maps.accel_loads[:, columns]
+    acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
+    u, d_u = (_load_columns(loads, acting), d_acc[:, acting]) if acting.size else (None, None)
+    c_y = np.vstack([maps.accel, eye[n:n3], eye[n3 + n :]])  # the accelerations first: the load term's rows
+    out = run.kept_outputs(eye[:n], model.building.story_heights, c_y, u, d_u, keep)
+    if not np.isfinite(np.sum(out.totals)):
+        raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
+    bounds = {"floor_acceleration": (0, n), "cladding_displacement": (n, n3), "cladding_velocity": (n3, n3 + 2 * n)}
+    histories: dict[str, Any] = {"floor_displacement": out.floor, "drift_ratio": out.drift}
+    histories.update({name: out.other[:, :, lo:hi] for name, (lo, hi) in bounds.items()})
+    peak_of = {"drift_ratio": out.drift_peak}
+    peak_of.update({name: out.other_peak[:, lo:hi] for name, (lo, hi) in bounds.items()})
+    where = np.flatnonzero(columns == 0)
+    a_g = loads[:, ::keep, where[0]] if where.size else np.zeros((n_rec, out.floor.shape[1]))
+    variables = {peak_name(name): (("record", dim), peak_of[name]) for name, dim in peaks.items() if name in peak_of}
+    ds = _assemble(model, histories, a_g, dt, names, sources, variables, keep=keep)
+    return _label_kept(ds, keep, dt)
+
+
+def keep_steps(ds: xr.Dataset, keep: int, peaks: Mapping[str, str]) -> xr.Dataset:
+    """A full-step response Dataset ``ds`` reduced to every ``keep``-th step, with the ``<variable>_peak``
+    over every step of the histories named in ``peaks`` (name → dimension) and the attributes of
+    :func:`modal_kept_dataset` (the same result, for the runs without a modal form)."""
+    found = {peak_name(name): (("record", dim), time_peaks(ds, name)) for name, dim in peaks.items() if name in ds}
+    out = ds.isel(time=slice(None, None, keep)).assign(
+        {name: xr.Variable(dims, values) for name, (dims, values) in found.items()}
+    )
+    return _label_kept(out, keep, float(ds.attrs["dt"]))
+
+
+def _label_kept(ds: xr.Dataset, keep: int, dt: float) -> xr.Dataset:
+    """Units and description of each ``<variable>_peak`` of ``ds``; attributes ``keep_every``, ``history_dt`` [s]."""
+    for name in UNITS:
+        if peak_name(name) in ds:
+            ds[peak_name(name)].attrs.update(units=UNITS[name], long_name=f"max over every step of |{name}|")
+    ds.attrs.update(keep_every=keep, history_dt=keep * dt)
+    return ds
 
 
 def response_dataset(
@@ -439,7 +515,7 @@ _HISTORY_DIMS = {
 #: The model-specific coordinates of a response Dataset (floor, story, node; built once per model).
 _MODEL_COORDS: weakref.WeakKeyDictionary[StructureModel, xr.Coordinates] = weakref.WeakKeyDictionary()
 #: The time indexes of recent (steps, dt) (pandas indexes are immutable: Datasets may share them).
-_TIME_INDEXES: dict[tuple[int, float], PandasIndex] = {}
+_TIME_INDEXES: dict[tuple[int, float, int], PandasIndex] = {}
 
 
 def _model_coords(model: StructureModel) -> xr.Coordinates:
@@ -463,27 +539,29 @@ def _model_coords(model: StructureModel) -> xr.Coordinates:
     return coords
 
 
-def _time_index(nt: int, dt: float) -> PandasIndex:
-    """The index of the time coordinate k dt [s], k < nt (memoised for the last few (nt, dt))."""
-    key = (nt, dt)
+def _time_index(nt: int, dt: float, keep: int = 1) -> PandasIndex:
+    """The index of the time coordinate k dt [s], k = 0, keep, 2 keep… (nt values; memoised for the
+    last few (nt, dt, keep)): the times of the full run's steps, whichever are kept."""
+    key = (nt, dt, keep)
     index = _TIME_INDEXES.get(key)
     if index is None:
         if len(_TIME_INDEXES) >= 8:
             _TIME_INDEXES.clear()
-        index = PandasIndex(pd.Index(np.arange(nt) * dt), "time")
+        index = PandasIndex(pd.Index(np.arange(0, nt * keep, keep) * dt), "time")
         index = _TIME_INDEXES[key] = index
     return index
 
 
 def _coordinates(
-    model: StructureModel, nt: int, dt: float, names: Sequence[str], sources: Sequence[str]
+    model: StructureModel, nt: int, dt: float, names: Sequence[str], sources: Sequence[str], keep: int = 1
 ) -> xr.Coordinates:
     """The coordinates of a response Dataset: record (its ``names`` and ``sources``, and the status
-    placeholders the validity checks fill in place, fresh for every Dataset), time, floor, story, node."""
+    placeholders the validity checks fill in place, fresh for every Dataset), time (nt samples every
+    ``keep`` steps of ``dt`` [s]), floor, story, node."""
     n_rec = len(names)
     record = xr.Variable("record", np.asarray(list(names)))
     indexes: dict[str, Any] = {"record": PandasIndex.from_variables({"record": record}, options={})}
-    indexes["time"] = _time_index(nt, dt)
+    indexes["time"] = _time_index(nt, dt, keep)
     static = _model_coords(model)
     indexes.update(static.xindexes)
     variables: dict[str, xr.Variable] = {}
@@ -509,9 +587,11 @@ def _assemble(
     names: Sequence[str],
     sources: Sequence[str],
     variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None = None,
+    keep: int = 1,
 ) -> xr.Dataset:
     """The response Dataset of (record, time, ...) ``histories``, the ground acceleration (B, nt) and
-    further ``variables`` (name → (dims, values)): built once from prepared variables and coordinates."""
+    further ``variables`` (name → (dims, values)): built once from prepared variables and coordinates
+    (the samples every ``keep`` steps of ``dt`` [s])."""
     n = model.n
     nt = a_g.shape[1]
     data: dict[str, xr.Variable] = {}
@@ -537,4 +617,4 @@ def _assemble(
         "status": UNCHECKED,
         "status_reason": "the validity checks have not run",
     }
-    return xr.Dataset(data, coords=_coordinates(model, nt, dt, names, sources), attrs=attrs)
+    return xr.Dataset(data, coords=_coordinates(model, nt, dt, names, sources, keep), attrs=attrs)

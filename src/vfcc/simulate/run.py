@@ -25,7 +25,15 @@ from . import _kernels
 from .discretize import DiscreteModel, discretize
 from .loads import Excitation
 from .modal import modal_form, modal_run, simulate_states_modal
-from .response import UNITS, batch_loads, exogenous_inputs, modal_response_dataset, response_dataset
+from .response import (
+    UNITS,
+    batch_loads,
+    exogenous_inputs,
+    keep_steps,
+    modal_kept_dataset,
+    modal_response_dataset,
+    response_dataset,
+)
 from .response import _batch_inputs as _batch_inputs  # the tests build batches with it
 from .validity import checked
 
@@ -122,10 +130,12 @@ def simulate(
         With devices: also return the energy histories (``False`` saves their cost when only responses
         are needed).
     keep_every:
-        With devices: keep every k-th step of the histories (default 1: all). The run is made in time
-        chunks (:func:`vfcc.simulate.chunks.simulate_decimated`), so memory stays bounded on long runs;
-        the peaks over every step are in ``<variable>_peak`` (record, story | floor | node), which
-        :mod:`vfcc.metrics` and the validity checks use.
+        Keep every k-th step of the histories (default 1: all); the peaks over every step are in
+        ``<variable>_peak`` (record, story | floor | node), which :mod:`vfcc.metrics` and the validity
+        checks use; attributes ``keep_every`` and ``history_dt`` [s]. With devices the run is made in
+        time chunks (:func:`vfcc.simulate.chunks.simulate_decimated`); a linear modal run keeps the k-th
+        steps and the peaks in one pass (:func:`vfcc.simulate.response.modal_kept_dataset`). Either way
+        memory stays bounded on long runs.
 
     Returns
     -------
@@ -135,11 +145,10 @@ def simulate(
         ``cladding_velocity`` [m/s], ``ground_acceleration`` [m/s2].
     """
     batch = [excitations] if isinstance(excitations, Excitation) else list(excitations)
-    if positive_int("keep_every", keep_every, meaning="1 keeps every step") != 1:
+    keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
+    if keep != 1 and devices is not None:
         from .chunks import simulate_decimated
 
-        if devices is None:
-            raise InvalidInputError("keep_every", keep_every, "1 without devices (linear runs keep every step)")
         if method == "numpy":
             raise InvalidInputError("method", method, "'auto', 'modal' or 'compiled' with keep_every > 1")
         return simulate_decimated(
@@ -174,13 +183,27 @@ def simulate(
     sources = [exc.source for exc in batch]
     x0 = _initial_states(initial_state, len(batch), discrete.Ad.shape[0])
     form = modal_form(state_space.A, discrete) if method in ("auto", "modal") else None
+    peaks = _kept_peaks() if keep != 1 else {}
     if form is not None:  # only the floor displacements are stored; the rest is computed when read
         run = modal_run(form, discrete, loads, x0, columns)
+        if keep != 1:  # one pass: every k-th step and the peaks over every step
+            return modal_kept_dataset(
+                model, state_space, run, loads, columns, dt, keep, names=names, sources=sources, peaks=peaks
+            )
         return modal_response_dataset(model, state_space, run, loads, columns, dt, names=names, sources=sources)
     inputs = np.zeros((len(batch), loads.shape[1], 1 + 3 * model.n))
     inputs[:, :, columns] = loads
     states = simulate_states(discrete, inputs, initial_state=x0, method=method, a=state_space.A)
-    return response_dataset(model, state_space, states, inputs, dt, names=names, sources=sources)
+    ds = response_dataset(model, state_space, states, inputs, dt, names=names, sources=sources)
+    return ds if keep == 1 else keep_steps(ds, keep, peaks)
+
+
+def _kept_peaks() -> dict[str, str]:
+    """The histories whose peaks over every step a run keeping every k-th step carries (name → dimension):
+    those of :data:`vfcc.simulate.chunks.PEAK_HISTORIES` that a linear run has."""
+    from .chunks import PEAK_HISTORIES
+
+    return dict(PEAK_HISTORIES)
 
 
 # foundation: done
