@@ -39,6 +39,8 @@ Conventions:
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Literal
 
@@ -392,17 +394,41 @@ def coherence(site: WindSite, heights: ArrayLike, omega: ArrayLike) -> FloatArra
       and becomes slightly negative (co-coherence) for κ Δz > 2.
     """
     z = _heights(site, heights)
-    n = _frequencies(omega)[:, None, None]
-    v = mean_wind_speed(site, z)
-    dz = np.abs(z[:, None] - z[None, :])[None]
-    vm = (0.5 * (v[:, None] + v[None, :]))[None]
+    i, l = np.divmod(np.arange(z.size * z.size), z.size)  # every pair (i, l), row by row
+    coh = _pair_coherence(site, _PairGeometry.of(site, z, i, l), _frequencies(omega))
+    return np.asarray(coh.reshape(-1, z.size, z.size), dtype=np.float64)
+
+
+@dataclass(frozen=True, eq=False)
+class _PairGeometry:
+    """Separations |z_i − z_l| [m], mean speeds ½(V_i + V_l) [m/s] and (Krenk) mean length scales
+    ½(L_i + L_l) [m] of the height pairs (i, l) the coherence is evaluated for, each (1, P)."""
+
+    dz: FloatArray
+    vm: FloatArray
+    lm: FloatArray | None
+
+    @classmethod
+    def of(cls, site: WindSite, z: FloatArray, i: np.ndarray, l: np.ndarray) -> _PairGeometry:
+        """The geometry of the pairs ``i``, ``l`` (P,) of the (checked) heights ``z`` [m]."""
+        v = mean_wind_speed(site, z)
+        lm = None
+        if site.coherence_model == "krenk":
+            length = turbulence_length_scale(site, z)
+            lm = (0.5 * (length[i] + length[l]))[None]
+        return cls(dz=np.abs(z[i] - z[l])[None], vm=(0.5 * (v[i] + v[l]))[None], lm=lm)
+
+
+def _pair_coherence(site: WindSite, pairs: _PairGeometry, frequency: FloatArray) -> FloatArray:
+    """The coherence of :func:`coherence` at the frequencies n (N,) [Hz] for the height pairs ``pairs``:
+    (N, P) [-] (the one implementation of the three models' formulas)."""
+    n, dz, vm = frequency[:, None], pairs.dz, pairs.vm
     if site.coherence_model == "iec":
         c = _IEC_COHERENCE
         arg = c["a"] * np.sqrt((n * dz / vm) ** 2 + (c["b"] * dz / c["L_c"]) ** 2)
     elif site.coherence_model == "krenk":
-        length = turbulence_length_scale(site, z)
-        lm = (0.5 * (length[:, None] + length[None, :]))[None]
-        kd = np.sqrt((2 * np.pi * n / vm) ** 2 + 1.0 / lm**2) * dz  # κ Δz, κ = sqrt((Ω/V̄)² + 1/L̄²)
+        assert pairs.lm is not None
+        kd = np.sqrt((2 * np.pi * n / vm) ** 2 + 1.0 / pairs.lm**2) * dz  # κ Δz, κ = sqrt((Ω/V̄)² + 1/L̄²)
         return np.asarray((1.0 - 0.5 * kd) * np.exp(-kd), dtype=np.float64)
     else:
         arg = site.coherence_decay * n * dz / vm
@@ -421,9 +447,19 @@ def wind_cross_spectral_matrix(site: WindSite, heights: ArrayLike, omega: ArrayL
 
     Shape (n_freq, n, n).
     """
-    s = wind_speed_psd(site, heights, omega)
-    root = np.sqrt(s)
-    return np.asarray(root[:, :, None] * root[:, None, :] * coherence(site, heights, omega), dtype=np.float64)
+    z = _heights(site, heights)
+    i, l = np.divmod(np.arange(z.size * z.size), z.size)
+    root = np.sqrt(wind_speed_psd(site, z, omega))
+    pairs = _PairGeometry.of(site, z, i, l)
+    return np.asarray(_pair_cross_spectra(site, pairs, root, _frequencies(omega), i, l).reshape(-1, z.size, z.size))
+
+
+def _pair_cross_spectra(
+    site: WindSite, pairs: _PairGeometry, root: FloatArray, frequency: FloatArray, i: np.ndarray, l: np.ndarray
+) -> FloatArray:
+    """S_il = sqrt(S_i S_l) Coh_il [(m/s)² s/rad] (eq. 37) of the pairs (i, l) (P,) from sqrt(S_v)
+    ``root`` (N, n) at the frequencies n (N,) [Hz]: (N, P)."""
+    return np.asarray(root[:, i] * root[:, l] * _pair_coherence(site, pairs, frequency), dtype=np.float64)
 
 
 def _areas(areas: ArrayLike, z: FloatArray) -> FloatArray:
@@ -682,29 +718,84 @@ def _deodatis_fft(
     q = np.arange(nt) % m_fft
     t = dt * np.arange(nt)
     out = np.zeros((nt, n))
-    base = dw * np.arange(n_freq)
-    for m in range(n):  # column m of the Cholesky factor, at frequencies Ω_ml = l dw + (m+1) dw / n
-        w_m = base + (m + 1) * dw / n
-        s = wind_cross_spectral_matrix(site, z, w_m)
-        h = _safe_cholesky(s)[:, :, m]  # (N, n): H_jm(Ω_ml) for all j (zero for j < m)
-        b = np.zeros((m_fft, n), dtype=np.complex128)
-        b[:n_freq, m:] = 2.0 * h[:, m:] * math.sqrt(dw) * np.exp(1j * phases[m])[:, None]
+    for m, h in enumerate(factor_columns(site, z, n_freq, dw)):  # h (N, n − m): H_jm(Ω_ml), j ≥ m
+        b = np.zeros((m_fft, n - m), dtype=np.complex128)
+        b[:n_freq] = 2.0 * h * math.sqrt(dw) * np.exp(1j * phases[m])[:, None]
         g = np.fft.ifft(b, axis=0) * m_fft  # h_jm(q dt) = Σ_l B_jm(l dw) exp(i l dw q dt)
         mod = np.exp(1j * (m + 1) * dw * t / n)
-        out[:, m:] += np.real(g[q, m:] * mod[:, None])
+        out[:, m:] += np.real(g[q] * mod[:, None])
     return out
 
 
-def _safe_cholesky(s: FloatArray) -> FloatArray:
-    """Batched Cholesky of positive semi-definite matrices (a tiny diagonal jitter where needed)."""
-    try:
-        return np.asarray(np.linalg.cholesky(s), dtype=np.float64)
-    except np.linalg.LinAlgError:
-        scale = np.einsum("kii->k", s) / s.shape[1]
-        jitter = 1e-12 * np.maximum(scale, np.finfo(float).tiny)
-        return np.asarray(
-            np.linalg.cholesky(s + jitter[:, None, None] * np.eye(s.shape[1])), dtype=np.float64
-        )
+#: Frequencies per stacked Cholesky call of :func:`factor_columns` (ASSUMED; only speed depends on it).
+FACTOR_BLOCK = 512
+#: Factor sets kept by :func:`factor_columns` (ASSUMED: 8 sets of ≤ 3.4 MB each for 20 heights and
+#: N = 2048; the study simulates ≤ 3 sites per building, each for several seeds).
+FACTOR_ENTRIES = 8
+_FACTORS: OrderedDict[tuple[object, ...], tuple[FloatArray, ...]] = OrderedDict()
+_FACTORS_LOCK = threading.Lock()
+
+
+def factor_columns(site: WindSite, z: FloatArray, n_freq: int, dw: float) -> tuple[FloatArray, ...]:
+    """Column m of the Cholesky factor H(Ω) of eq. 37, S0 = H Hᵀ, at the double-indexed frequencies
+    Ω_ml = l ΔΩ + (m + 1) ΔΩ/n (l < N) of the Deodatis simulation: for each m, H_jm(Ω_ml) (N, n − m),
+    rows j ≥ m (the entries above are 0).
+
+    They depend only on the site, the heights z [m], N = ``n_freq`` and ΔΩ = ``dw`` [rad/s], not on
+    the seed: memoised on those exact values (the key holds the frozen ``site`` and the bytes of z, so
+    a changed input never meets a stale entry; the arrays are read-only; :data:`FACTOR_ENTRIES` sets,
+    least recently used dropped). Where a matrix of column m is not numerically positive semi-definite
+    enough to factor (e.g. full coherence: S0 of rank one), every matrix of that column gets a diagonal
+    jitter of 1e-12 × its own mean diagonal.
+    """
+    key = (site, z.tobytes(), int(n_freq), float(dw))
+    with _FACTORS_LOCK:
+        cached = _FACTORS.get(key)
+        if cached is not None:
+            _FACTORS.move_to_end(key)
+            return cached
+    cols = _factor_columns(site, z, n_freq, dw)
+    with _FACTORS_LOCK:
+        _FACTORS[key] = cols
+        while len(_FACTORS) > FACTOR_ENTRIES:
+            _FACTORS.popitem(last=False)
+    return cols
+
+
+def _factor_columns(site: WindSite, z: FloatArray, n_freq: int, dw: float) -> tuple[FloatArray, ...]:
+    """:func:`factor_columns` computed: the lower triangles of eq. 37 (the Cholesky factorisation reads
+    nothing else), in stacks of :data:`FACTOR_BLOCK` frequencies."""
+    n = z.size
+    i, l = np.tril_indices(n)
+    w = dw * np.arange(n_freq)[None, :] + (np.arange(n)[:, None] + 1) * dw / n  # Ω_ml (n, N)
+    root = np.sqrt(wind_speed_psd(site, z, w.ravel())).reshape(n, n_freq, n)
+    hz = _frequencies(w.ravel()).reshape(n, n_freq)
+    pairs = _PairGeometry.of(site, z, i, l)
+    s = np.zeros((min(FACTOR_BLOCK, n_freq), n, n))
+    cols = []
+    for m in range(n):
+        blocks = [slice(l0, min(l0 + FACTOR_BLOCK, n_freq)) for l0 in range(0, n_freq, FACTOR_BLOCK)]
+        col = np.empty((n_freq, n - m))
+        for jitter in (False, True):
+            try:
+                for b in blocks:
+                    sb = s[: b.stop - b.start]
+                    sb[:, i, l] = _pair_cross_spectra(site, pairs, root[m, b], hz[m, b], i, l)
+                    col[b] = np.linalg.cholesky(_jittered(sb) if jitter else sb)[:, m:, m]
+                break
+            except np.linalg.LinAlgError:
+                if jitter:
+                    raise
+        col.flags.writeable = False
+        cols.append(col)
+    return tuple(cols)
+
+
+def _jittered(s: FloatArray) -> FloatArray:
+    """s + 1e-12 × (mean diagonal) I per matrix of the stack s (k, n, n)."""
+    scale = np.einsum("kii->k", s) / s.shape[1]
+    jitter = 1e-12 * np.maximum(scale, np.finfo(float).tiny)
+    return np.asarray(s + jitter[:, None, None] * np.eye(s.shape[1]), dtype=np.float64)
 
 
 @dataclass(frozen=True, eq=False)
