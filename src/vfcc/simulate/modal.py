@@ -159,7 +159,7 @@ def _modal_core(
     return np.sum(wbuf[block])
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _step_block(
     coef: FloatArray,
     single_coef: FloatArray,
