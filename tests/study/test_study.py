@@ -102,6 +102,42 @@ def test_indices_follow_eq_39_40(quick_report: tuple[Path, object]) -> None:
     assert row["J2 [%]"] == pytest.approx(100 * (1 - lqr["accel"] / un["accel"]))
 
 
+def test_figures_drawn_here_equal_those_of_the_helper_processes(
+    quick_report: tuple[Path, object], tmp_path: Path
+) -> None:
+    from PIL import Image
+
+    report, result = quick_report  # written with the default helper processes
+    write_report(result, tmp_path, figure_processes=0)  # type: ignore[arg-type]
+    helpers = sorted(p.name for p in (report.parent / "figures").iterdir())
+    here = sorted(p.name for p in (tmp_path / "figures").iterdir())
+    assert helpers == here and len(here) >= 4
+    for name in here:
+        with Image.open(report.parent / "figures" / name) as a, Image.open(tmp_path / "figures" / name) as b:
+            assert a.size == b.size and np.array_equal(np.asarray(a), np.asarray(b)), name
+    assert report.read_text().count("data:image/png") == (tmp_path / "report.html").read_text().count("data:image/png")
+
+
+def test_an_interrupted_report_is_not_written_and_its_helpers_stop(
+    quick_report: tuple[Path, object], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import multiprocessing
+
+    import vfcc.study.report
+
+    def interrupt(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(vfcc.study.report, "_tables", interrupt)  # Ctrl-C while the helpers draw
+    with pytest.raises(KeyboardInterrupt):
+        write_report(quick_report[1], tmp_path)  # type: ignore[arg-type]
+    assert not (tmp_path / "report.html").exists() and not list((tmp_path / "figures").iterdir())
+    assert not multiprocessing.active_children()
+    with pytest.raises(InvalidInputError, match="figure_processes"):
+        write_report(quick_report[1], tmp_path / "other", figure_processes=-1)  # type: ignore[arg-type]
+    assert not (tmp_path / "other").exists()
+
+
 def test_reproduce_command_quick(tmp_path: Path) -> None:
     result = CliRunner().invoke(
         app,

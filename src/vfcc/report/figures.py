@@ -6,17 +6,17 @@ in %, displacements in m (mm for the device loops of Figure 2), forces in kN, ti
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from vfcc.errors import InvalidInputError
 
 from .html import FIGURE_DPI
+from .render import figure_bytes
 
 #: Formats ``--figure-format`` accepts (PNG is always written: the HTML report embeds it).
 FIGURE_FORMATS: tuple[str, ...] = ("png", "pdf", "svg")
@@ -36,13 +36,16 @@ def check_formats(formats: Iterable[str]) -> tuple[str, ...]:
 
 def save_figure(fig: Figure, stem: str | Path, formats: Sequence[str] = ("png",)) -> list[Path]:
     """Write ``fig`` as ``stem.png`` (300 dpi) and each other format in ``formats``; returns the paths."""
-    if fig.canvas is None or not isinstance(fig.canvas, FigureCanvasAgg):
-        FigureCanvasAgg(fig)
+    return write_figure_files(figure_bytes(fig, check_formats(formats), FIGURE_DPI), stem)
+
+
+def write_figure_files(images: Mapping[str, bytes], stem: str | Path) -> list[Path]:
+    """Write each ``{format: bytes}`` of :func:`vfcc.report.render.figure_bytes` as ``stem.<format>``."""
     base = Path(stem)
     paths = []
-    for fmt in check_formats(formats):
+    for fmt, data in images.items():
         path = base.with_name(f"{base.name}.{fmt}")
-        fig.savefig(path, format=fmt, dpi=FIGURE_DPI, bbox_inches="tight")
+        path.write_bytes(data)
         paths.append(path)
     return paths
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import platform
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
@@ -24,9 +24,10 @@ from matplotlib.artist import Artist
 from matplotlib.figure import Figure
 
 from vfcc import G
-from vfcc.report.figures import check_formats, integer_ticks, save_figure
-from vfcc.report.html import HtmlReport
+from vfcc.report.figures import check_formats, integer_ticks, write_figure_files
+from vfcc.report.html import FIGURE_DPI, HtmlReport
 from vfcc.report.provenance import Provenance, RecordFile
+from vfcc.report.render import FIGURE_PROCESSES, FigureRenderer, check_processes
 from vfcc.report.sections import (
     Assumption,
     SubstitutedRow,
@@ -409,6 +410,7 @@ def write_report(
     figure_formats: Sequence[str] = ("png",),
     provenance: Provenance | None = None,
     control: ControlComparison | None = None,
+    figure_processes: int = FIGURE_PROCESSES,
 ) -> Path:
     """Write every output of the study into ``out_dir``; returns the HTML report's path.
 
@@ -425,8 +427,12 @@ def write_report(
     control:
         A :func:`vfcc.study.control_comparison.run_control_comparison` result, reported in its own
         section (control laws beyond the paper); None: no such section.
+    figure_processes:
+        Helper processes that draw the figures while this one writes the tables (0: draw them here;
+        :data:`vfcc.report.render.FIGURE_PROCESSES` by default). The files are the same either way.
     """
     formats = check_formats(figure_formats)
+    processes = check_processes(figure_processes)
     out = Path(out_dir)
     tables_dir, figures_dir, hist_dir = out / "tables", out / "figures", out / "histories"
     for d in (tables_dir, figures_dir, hist_dir):
@@ -442,15 +448,20 @@ def write_report(
     add_assumptions(rep, study_assumptions(cfg))
     rep.heading("Errata of the paper that matter here")
     rep.bullets(list(ERRATA))
-    with ThreadPoolExecutor(max_workers=1) as background:  # netCDF compression beside the figures
+    with (ThreadPoolExecutor(max_workers=1) as background,  # netCDF compression beside the figures
+          FigureRenderer(processes, formats, FIGURE_DPI) as renderer):  # the figures in helper processes
         histories = background.submit(_histories, result, hist_dir, prov) if cfg.save_histories else None
+        captions = {}
+        for stem, fig, caption in _figure_items(result):  # each one drawn by a helper as soon as it is built
+            renderer.submit(stem, fig)
+            captions[stem] = caption
         written = _tables(rep, result, tables_dir, control)
         rep.heading("Figures")
         rep.paragraph("Units: acceleration in g, drift ratio in %, displacement in m, force in kN, period and time "
                       "in s.")  # fmt: skip
-        for stem, (fig, caption) in _figures(result).items():
-            paths = save_figure(fig, figures_dir / stem, formats)
-            rep.figure(paths[0].read_bytes(), caption)
+        for stem, images in renderer.results():
+            write_figure_files(images, figures_dir / stem)
+            rep.figure(images["png"], captions[stem])
         if histories is not None:
             written += histories.result()
     rep.heading("Files")
@@ -546,19 +557,25 @@ def _histories(result: StudyResult, hist_dir: Path, prov: Provenance) -> list[tu
 
 
 def _figures(result: StudyResult) -> dict[str, tuple[Figure, str]]:
+    """Every figure of the report: name → (figure, caption)."""
+    return {stem: (fig, caption) for stem, fig, caption in _figure_items(result)}
+
+
+def _figure_items(result: StudyResult) -> Iterator[tuple[str, Figure, str]]:
+    """``(name, figure, caption)`` of each figure of the report, built one at a time, in report order."""
     from vfcc.devices.figures import figure_2
     from vfcc.devices.lugre import LuGreParameters
 
-    figs: dict[str, tuple[Figure, str]] = {}
     first = next(iter(result.connections.values()))
     m_b = get_preset(result.config.buildings[0]).paper.m_b
     lugre = LuGreParameters.from_capacity(capacity=first.capacity, mass=m_b)
-    figs["figure2_lugre_loops"] = (figure_2(parameters=lugre), "Figure 2: LuGre VFCC loops (13 mm, 0.05 Hz)")
+    yield "figure2_lugre_loops", figure_2(parameters=lugre), "Figure 2: LuGre VFCC loops (13 mm, 0.05 Hz)"
     if result.suites:
         from vfcc.hazards.figures import plot_scaled_spectra
 
         for building, suite in result.suites.items():
-            figs[f"figure5_spectra_{building}"] = (
+            yield (
+                f"figure5_spectra_{building}",
                 plot_scaled_spectra(suite, title=f"{building}: scaled spectra (T1 = {suite.period:.2f} s)"),
                 f"Figure 5: scaled 5 % spectra of the motions used, {building}",
             )
@@ -569,14 +586,15 @@ def _figures(result: StudyResult) -> dict[str, tuple[Figure, str]]:
         if design is None:
             continue  # the design procedure was not run (StudyConfig.run_design=False)
         number = 6 if building == "sac9" else 7
-        figs[f"figure{number}_design_{building}"] = (
+        yield (
+            f"figure{number}_design_{building}",
             design_figure(design, paper=get_preset(building).paper),  # type: ignore[arg-type]
             f"Figure {number}: predicted peak responses against f, {building}",
         )
     for building in result.config.buildings:
         number = 8 if building == "sac9" else 9
-        figs[f"figure{number}_profiles_{building}"] = (
+        yield (
+            f"figure{number}_profiles_{building}",
             profile_figure(result, building),
             f"Figure {number}: peak response profiles, {building}",
         )
-    return figs

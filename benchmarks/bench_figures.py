@@ -1,0 +1,165 @@
+"""Benchmark: the study report's figures (``vfcc reproduce``'s last step) on one study result.
+
+Run on demand (not a test)::
+
+    python benchmarks/bench_figures.py [--reference-src OLD/src] [--repeats 2] [--result FILE.pkl]
+                                       [--records DIR | --records none]
+
+1. A short study (both buildings, the shared records at their full length when present, 5 s of wind,
+   0.5 s of blast, no sensitivity re-runs, no histories) is run once by the reference code (or this
+   code without ``--reference-src``) and pickled to ``--result`` (kept: a second run reuses it). Its
+   figures are the figures of ``vfcc reproduce`` (the same functions and data shapes; the profiles come
+   from shorter wind and blast runs, which changes the numbers drawn, not the work of drawing them).
+2. ``write_report`` of that result is timed in a fresh subprocess per run (after the result is read
+   and the LuGre kernel of Figure 2 is loaded from numba's cache): wall time, CPU of the process
+   (``time.process_time``), CPU of its helper processes (``getrusage(RUSAGE_CHILDREN)``), peak resident
+   memory of the process and of its largest helper. Runs alternate reference / this (helpers, the
+   default) / this with ``figure_processes=0`` (every figure drawn in the calling process, as before)
+   for ``--repeats`` rounds; ratios are of the best of each in this one run.
+3. The PNG files of each side are compared with the reference's: same names, pixel sizes, and the
+   share of pixels that differ.
+
+Writes ``results/bench_figures.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+SRC = HERE.parent / "src"
+
+#: The study whose figures are timed (see the module docstring).
+QUICK_STUDY = dict(buildings=("sac9", "sac20"), record_duration=None, synthetic_duration=4.0, wind_duration=5.0,
+                   blast_duration=0.5, sensitivity=False, save_histories=False)  # fmt: skip
+
+
+def _build(result: Path, records: str) -> None:
+    """Child: run :data:`QUICK_STUDY` and pickle its result to ``result``."""
+    import pickle
+
+    from vfcc.study.runner import StudyConfig, run_study
+
+    record_dir = None if records == "none" or not Path(records).is_dir() else Path(records)
+    res = run_study(StudyConfig(record_dir=record_dir, **QUICK_STUDY), workers=2)  # type: ignore[arg-type]
+    result.write_bytes(pickle.dumps(res, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def _report(result: Path, out: Path, processes: int | None) -> None:
+    """Child: time ``write_report`` of the pickled result; prints one JSON line."""
+    import pickle
+
+    from vfcc.devices.figures import harmonic_loops
+    from vfcc.devices.lugre import LuGreParameters
+    from vfcc.study.report import write_report
+
+    res = pickle.loads(result.read_bytes())
+    harmonic_loops(parameters=LuGreParameters.from_capacity(capacity=1e4, mass=1e3), steps_per_cycle=10)
+    kwargs = {} if processes is None else {"figure_processes": processes}
+    t0, c0 = time.perf_counter(), time.process_time()
+    write_report(res, out, **kwargs)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    own, helpers = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    print(json.dumps({"wall": wall, "cpu": cpu, "helpers_cpu": helpers.ru_utime + helpers.ru_stime,
+                      "rss_MB": own.ru_maxrss / 1024, "helper_rss_MB": helpers.ru_maxrss / 1024}))  # fmt: skip
+
+
+def _child(src: Path, *args: str) -> str:
+    env = dict(os.environ, PYTHONPATH=str(src))
+    proc = subprocess.run([sys.executable, __file__, *args], env=env, capture_output=True, text=True)
+    if proc.returncode:
+        raise SystemExit(f"child {args[:2]} on {src} failed:\n{proc.stderr}")
+    return proc.stdout.strip().splitlines()[-1]
+
+
+def compare_figures(reference: Path, new: Path) -> dict[str, object]:
+    """Names, pixel sizes and the share of differing pixels of ``new``'s PNG figures against ``reference``'s."""
+    import numpy as np
+    from PIL import Image
+
+    ref = {p.name: p for p in (reference / "figures").glob("*.png")}
+    got = {p.name: p for p in (new / "figures").glob("*.png")}
+    out: dict[str, object] = {"same_names": sorted(ref) == sorted(got)}
+    for name in sorted(set(ref) & set(got)):
+        with Image.open(ref[name]) as a, Image.open(got[name]) as b:
+            row: dict[str, object] = {"reference_px": list(a.size), "px": list(b.size)}
+            if a.size == b.size:
+                pa, pb = np.asarray(a.convert("RGBA"), dtype=int), np.asarray(b.convert("RGBA"), dtype=int)
+                row["differing_pixels"] = float(np.any(pa != pb, axis=-1).mean())
+            out[name] = row
+    return out
+
+
+def main() -> None:
+    sys.path.insert(0, str(HERE))
+    from _record import DEFAULT_RECORDS, Record
+
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--reference-src", type=Path, default=None, help="src/ of the code to compare with")
+    parser.add_argument("--repeats", type=int, default=2, help="interleaved rounds")
+    parser.add_argument("--records", default=str(DEFAULT_RECORDS), help="record folder, or 'none' (synthetic)")
+    parser.add_argument("--result", type=Path, default=Path(tempfile.gettempdir()) / "vfcc_bench_figures.pkl",
+                        help="pickled study result (built once, then reused)")  # fmt: skip
+    args = parser.parse_args()
+    record = Record("bench_figures", "write_report of one study result (the figures): reference vs this, CPU and wall")
+    builder = args.reference_src or SRC
+    if not args.result.exists():
+        t0 = time.perf_counter()
+        _child(builder, "--build", str(args.result), args.records)
+        print(f"study result built by {builder} in {time.perf_counter() - t0:.0f} s: {args.result}")
+    record.result("study", {**QUICK_STUDY, "records": args.records, "built_by": str(builder)})
+    sides = [("reference", args.reference_src, None)] if args.reference_src else []
+    sides += [("this", SRC, None), ("this, figure_processes=0", SRC, 0)]
+    runs: dict[str, list[dict[str, float]]] = {label: [] for label, _, _ in sides}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(args.repeats):
+            for label, src, processes in sides:
+                out = Path(tmp) / f"{label}{i}".replace(" ", "_").replace(",", "").replace("=", "")
+                extra = [] if processes is None else ["--processes", str(processes)]
+                m = json.loads(_child(src, "--report", str(args.result), str(out), *extra))
+                m["load"] = os.getloadavg()[0]
+                runs[label].append(m)
+                for key in ("wall", "cpu", "helpers_cpu"):
+                    record.time(f"{label} {key}", m[key])
+                print(f"{label} #{i + 1}: wall {m['wall']:.2f} s, CPU {m['cpu']:.2f} s + helpers "
+                      f"{m['helpers_cpu']:.2f} s, RSS {m['rss_MB']:.0f} MB (largest helper "
+                      f"{m['helper_rss_MB']:.0f} MB), load {m['load']:.1f}", flush=True)  # fmt: skip
+        first = sides[0][0]
+        folder = Path(tmp) / first.replace(" ", "_").replace(",", "").replace("=", "")
+        for label, _, _ in sides[1:]:
+            other = Path(tmp) / label.replace(" ", "_").replace(",", "").replace("=", "")
+            same = compare_figures(Path(f"{folder}0"), Path(f"{other}0"))
+            record.result(f"figures of '{label}' vs '{first}'", same)
+            print(f"figures of '{label}' vs '{first}': {json.dumps(same)}")
+    record.result("runs", runs)
+    best = {label: {k: min(m[k] for m in ms) for k in ("wall", "cpu", "helpers_cpu")} for label, ms in runs.items()}
+    record.result("best", best)
+    base = best[first]
+    for label in best:
+        if label == first:
+            continue
+        for key in ("wall",):
+            record.ratio(f"write_report wall: {first} / {label}", base[key] / best[label][key])
+        total = best[label]["cpu"] + best[label]["helpers_cpu"]
+        record.ratio(f"write_report CPU (with helpers): {first} / {label}", (base["cpu"] + base["helpers_cpu"]) / total)
+    for key, r in record.data["ratios"].items():
+        print(f"{key}: {r['value']:.2f}")
+    record.write()
+
+
+if __name__ == "__main__":
+    if sys.argv[1:2] == ["--build"]:
+        _build(Path(sys.argv[2]), sys.argv[3])
+    elif sys.argv[1:2] == ["--report"]:
+        procs = int(sys.argv[5]) if sys.argv[4:5] == ["--processes"] else None
+        _report(Path(sys.argv[2]), Path(sys.argv[3]), procs)
+    else:
+        main()

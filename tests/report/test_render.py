@@ -1,0 +1,107 @@
+"""Figures rendered in helper processes: the same pixels as matplotlib's own ``savefig`` here, errors named."""
+
+from __future__ import annotations
+
+import io
+import multiprocessing
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+from PIL import Image
+
+from vfcc.errors import InvalidInputError
+from vfcc.report.figures import save_figure
+from vfcc.report.render import FigureRenderer, figure_bytes
+
+
+def _spectra_like() -> Figure:
+    """Constrained layout, a legend outside the axes, an annotation in a box, mathtext: what the report uses."""
+    fig = Figure(figsize=(6.4, 5.6), layout="constrained")
+    ax = fig.add_subplot()
+    t = np.geomspace(0.05, 6.0, 120)
+    for k in range(4):
+        ax.plot(t, np.exp(-t) * (k + 1), lw=0.9, label=f"motion {k} [record, SF {k + 1:.2f}] and a long label")
+    ax.axvline(1.2, color="0.4", lw=0.8, ls=":")
+    ax.annotate(" T1 = 1.20 s", (1.2, 0.5), xycoords=("data", "axes fraction"), fontsize=8,
+                bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.6", "lw": 0.5})  # fmt: skip
+    ax.set_ylabel(r"$\Delta_{max}$ [%]")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7, frameon=False)
+    return fig
+
+
+def _loops() -> Figure:
+    """Two panels of closed loops with a legend placed where it hides the least ("best"), as Figure 2."""
+    fig = Figure(figsize=(9.0, 3.8), layout="constrained")
+    phase = np.linspace(0.0, 2 * np.pi, 2000)
+    for ax in fig.subplots(1, 2):
+        for k in range(1, 4):
+            ax.plot(13 * np.sin(phase), k * np.tanh(5 * np.cos(phase)), label=f"F_c = {k:g} kN")
+        ax.set_xlabel("displacement x [mm]")
+        ax.legend(fontsize="small")
+    fig.suptitle("loops")
+    return fig
+
+
+def _figures() -> dict[str, Figure]:
+    return {"loops": _loops(), "spectra": _spectra_like()}
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    with Image.open(io.BytesIO(png)) as img:
+        return np.asarray(img.convert("RGBA"))
+
+
+def test_helpers_give_the_pixels_of_savefig_in_this_process(tmp_path: Path) -> None:
+    direct = {}
+    for name, fig in _figures().items():  # matplotlib's own call, as the report made it before the helpers
+        fig.savefig(tmp_path / f"{name}.png", dpi=120, bbox_inches="tight")
+        direct[name] = _pixels((tmp_path / f"{name}.png").read_bytes())
+    for processes, formats in ((0, ("png",)), (2, ("png", "svg"))):
+        with FigureRenderer(processes, formats, 120) as renderer:
+            for name, fig in _figures().items():
+                renderer.submit(name, fig)
+            got = dict(renderer.results())
+        assert list(got) == ["loops", "spectra"]
+        for name, images in got.items():
+            assert tuple(images) == formats
+            pixels = _pixels(images["png"])
+            assert pixels.shape == direct[name].shape and pixels.shape[0] > 400
+            assert np.array_equal(pixels, direct[name]), (processes, name)
+    assert images["svg"].lstrip().startswith(b"<?xml")
+    assert not multiprocessing.active_children()  # the helpers stopped with the context
+
+
+def test_save_figure_writes_each_format_at_300_dpi(tmp_path: Path) -> None:
+    paths = save_figure(Figure(figsize=(2, 1.5)), tmp_path / "fig", ("png", "pdf"))
+    assert [p.name for p in paths] == ["fig.png", "fig.pdf"]
+    with Image.open(paths[0]) as img:
+        assert round(img.info["dpi"][0]) == 300
+    assert paths[1].read_bytes().startswith(b"%PDF")
+    assert paths[0].read_bytes() == figure_bytes(Figure(figsize=(2, 1.5)), ("png",), 300)["png"]
+
+
+def _broken() -> Figure:
+    fig = Figure()
+    fig.add_subplot().set_title(r"$\notacommand{x}$")  # mathtext fails when drawn, not when set
+    return fig
+
+
+def test_a_figure_failing_in_a_helper_is_a_clear_error_naming_it() -> None:
+    with FigureRenderer(1, ("png",), 100) as renderer:
+        renderer.submit("good", Figure(figsize=(2, 1.5)))
+        renderer.submit("figure_x", _broken())
+        results = renderer.results()
+        assert next(results)[0] == "good"
+        with pytest.raises(RuntimeError, match="figure 'figure_x' could not be drawn in its helper") as info:
+            next(results)
+    assert isinstance(info.value.__cause__, ValueError)
+    with FigureRenderer(0, ("png",), 100) as renderer, pytest.raises(ValueError):
+        renderer.submit("figure_x", _broken())  # drawn here: matplotlib's own error, at once
+
+
+@pytest.mark.parametrize("bad", [-1, 9, 1.5, "2", True])
+def test_bad_process_counts_are_rejected_before_any_work(bad: object) -> None:
+    with pytest.raises(InvalidInputError, match="figure_processes"):
+        FigureRenderer(bad, ("png",), 300)  # type: ignore[arg-type]
