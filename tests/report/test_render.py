@@ -105,3 +105,13 @@ def test_a_figure_failing_in_a_helper_is_a_clear_error_naming_it() -> None:
 def test_bad_process_counts_are_rejected_before_any_work(bad: object) -> None:
     with pytest.raises(InvalidInputError, match="figure_processes"):
         FigureRenderer(bad, ("png",), 300)  # type: ignore[arg-type]
+
+
+def test_opaque_figures_are_written_as_rgb_and_transparent_ones_keep_their_alpha() -> None:
+    opaque, clear = Figure(figsize=(2, 1.5)), Figure(figsize=(2, 1.5), facecolor="none")
+    for fig in (opaque, clear):
+        fig.add_subplot().plot([0, 1], [1, 0])
+    with Image.open(io.BytesIO(figure_bytes(opaque, ("png",), 100)["png"])) as img:
+        assert img.mode == "RGB" and img.info["Software"].startswith("Matplotlib")
+    with Image.open(io.BytesIO(figure_bytes(clear, ("png",), 100)["png"])) as img:
+        assert img.mode == "RGBA" and np.asarray(img)[..., 3].min() == 0
