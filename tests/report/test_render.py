@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import io
-import multiprocessing
+import os
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +48,20 @@ def _figures() -> dict[str, Figure]:
     return {"loops": _loops(), "spectra": _spectra_like()}
 
 
+def _helpers_alive() -> list[int]:
+    """Process ids of this process' children running ``vfcc.report.render`` (Linux /proc; [] elsewhere)."""
+    alive = []
+    for entry in Path("/proc").glob("[0-9]*"):
+        try:
+            parent = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            command = (entry / "cmdline").read_bytes()
+        except (OSError, IndexError, ValueError):
+            continue
+        if parent == os.getpid() and b"vfcc.report.render" in command:
+            alive.append(int(entry.name))
+    return alive
+
+
 def _pixels(png: bytes) -> np.ndarray:
     with Image.open(io.BytesIO(png)) as img:
         return np.asarray(img.convert("RGBA"))
@@ -70,7 +84,7 @@ def test_helpers_give_the_pixels_of_savefig_in_this_process(tmp_path: Path) -> N
             assert pixels.shape == direct[name].shape and pixels.shape[0] > 400
             assert np.array_equal(pixels, direct[name]), (processes, name)
     assert images["svg"].lstrip().startswith(b"<?xml")
-    assert not multiprocessing.active_children()  # the helpers stopped with the context
+    assert not _helpers_alive()  # the helpers ended with the context
 
 
 def test_save_figure_writes_each_format_at_300_dpi(tmp_path: Path) -> None:
@@ -94,9 +108,12 @@ def test_a_figure_failing_in_a_helper_is_a_clear_error_naming_it() -> None:
         renderer.submit("figure_x", _broken())
         results = renderer.results()
         assert next(results)[0] == "good"
+        assert _helpers_alive()
         with pytest.raises(RuntimeError, match="figure 'figure_x' could not be drawn in its helper") as info:
             next(results)
-    assert isinstance(info.value.__cause__, ValueError)
+    assert isinstance(info.value.__cause__, ValueError)  # matplotlib's own error, with the helper's traceback
+    assert "in the helper process" in "".join(getattr(info.value.__cause__, "__notes__", []))
+    assert not _helpers_alive()
     with FigureRenderer(0, ("png",), 100) as renderer, pytest.raises(ValueError):
         renderer.submit("figure_x", _broken())  # drawn here: matplotlib's own error, at once
 
@@ -115,3 +132,13 @@ def test_opaque_figures_are_written_as_rgb_and_transparent_ones_keep_their_alpha
         assert img.mode == "RGB" and img.info["Software"].startswith("Matplotlib")
     with Image.open(io.BytesIO(figure_bytes(clear, ("png",), 100)["png"])) as img:
         assert img.mode == "RGBA" and np.asarray(img)[..., 3].min() == 0
+
+
+def test_a_killed_helper_is_a_clear_error() -> None:
+    with FigureRenderer(1, ("png",), 100) as renderer:
+        (pid,) = _helpers_alive()
+        os.kill(pid, 9)
+        renderer.submit("figure_y", Figure(figsize=(2, 1.5)))
+        with pytest.raises(RuntimeError, match="helper process drawing figure 'figure_y' stopped"):
+            list(renderer.results())
+    assert not _helpers_alive()

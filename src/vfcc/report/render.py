@@ -13,13 +13,20 @@ helper imports nothing else of vfcc (≈ 70 MB and ≈ 2 s of CPU each to start)
 
 from __future__ import annotations
 
+import contextlib
 import io
+import os
 import pickle
+import queue
+import subprocess
+import sys
+import threading
+import traceback
 from collections.abc import Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
+from concurrent.futures import Future
+from pathlib import Path
 from types import TracebackType
-from typing import Any
+from typing import IO, Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -89,13 +96,48 @@ def figure_bytes(fig: Figure, formats: Sequence[str], dpi: float) -> dict[str, b
     return out
 
 
-def _render_pickled(blob: bytes, formats: Sequence[str], dpi: float) -> dict[str, bytes]:
-    """Helper side of :class:`FigureRenderer`: unpickle a figure and render it."""
-    return figure_bytes(pickle.loads(blob), formats, dpi)
+class HelperStopped(RuntimeError):
+    """A helper process ended before it sent a figure back (killed, out of memory)."""
 
 
-def _started() -> None:
-    """Nothing: makes the pool start a helper while SIGINT is ignored."""
+def _send(stream: IO[bytes], obj: object) -> None:
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    stream.write(len(data).to_bytes(8, "little") + data)
+    stream.flush()
+
+
+def _receive(stream: IO[bytes]) -> Any:
+    head = stream.read(8)
+    if len(head) < 8:
+        raise EOFError("the stream ended")
+    size = int.from_bytes(head, "little")
+    data = stream.read(size)
+    if len(data) < size:
+        raise EOFError("the stream ended inside a message")
+    return pickle.loads(data)
+
+
+def serve(requests: IO[bytes], replies: IO[bytes]) -> None:
+    """Helper side of :class:`FigureRenderer`: render each ``(pickled figure, formats, dpi)`` request.
+
+    Each reply is ``("ok", {format: bytes})`` or ``("error", exception)``, the exception carrying the
+    helper's traceback as a note; returns when ``requests`` ends.
+    """
+    while True:
+        try:
+            blob, formats, dpi = _receive(requests)
+        except EOFError:
+            return
+        try:
+            reply: tuple[str, object] = ("ok", figure_bytes(pickle.loads(blob), formats, dpi))
+        except Exception as exc:
+            exc.add_note(f"in the helper process:\n{traceback.format_exc()}")
+            try:
+                pickle.dumps(exc)
+            except Exception:
+                exc = RuntimeError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
+            reply = ("error", exc)
+        _send(replies, reply)
 
 
 def check_processes(processes: object, *, field: str = "figure_processes") -> int:
@@ -109,8 +151,13 @@ class FigureRenderer:
     """Renders figures to bytes in ``processes`` helper processes (0: in this process, at submit).
 
     Use as a context manager: :meth:`submit` each figure (it may be closed or dropped afterwards), then
-    :meth:`results` yields ``(name, {format: bytes})`` in submission order. Leaving the context stops the
-    helpers, after their current figure, and drops what is not drawn yet (an exception or Ctrl-C).
+    :meth:`results` yields ``(name, {format: bytes})`` in submission order. Leaving the context normally
+    waits for the helpers to end; leaving it on an error or Ctrl-C stops them at once and drops what is
+    not drawn yet.
+
+    The helpers are ``python -m vfcc.report.render`` subprocesses (not ``multiprocessing``: a script that
+    calls :func:`vfcc.study.report.write_report` needs no ``if __name__ == "__main__"`` guard); each is
+    fed by one thread of this process, in turn from one queue of figures.
 
     Parameters
     ----------
@@ -126,35 +173,78 @@ class FigureRenderer:
         self.processes = check_processes(processes)
         self.formats = tuple(formats)
         self.dpi = dpi
-        self._pool: ProcessPoolExecutor | None = None
+        self._helpers: list[subprocess.Popen[bytes]] = []
+        self._threads: list[threading.Thread] = []
+        self._queue: queue.Queue[tuple[bytes, Future[dict[str, bytes]]] | None] = queue.Queue()
         self._jobs: list[tuple[str, Future[dict[str, bytes]] | dict[str, bytes]]] = []
 
     def __enter__(self) -> FigureRenderer:
-        if self.processes:
-            import multiprocessing
+        from vfcc._signals import children_ignore_sigint
 
-            from vfcc._signals import children_ignore_sigint
-
-            with children_ignore_sigint():  # the helpers inherit an ignored SIGINT (spawn starts them here)
-                self._pool = ProcessPoolExecutor(self.processes, mp_context=multiprocessing.get_context("spawn"))
-                for _ in range(self.processes):
-                    self._pool.submit(_started)
+        if not self.processes:
+            return self
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([_PACKAGE_ROOT, os.environ.get("PYTHONPATH", "")]))
+        env.update({k: v for k, v in _HELPER_THREADS.items() if k not in os.environ})
+        with children_ignore_sigint():  # the helpers inherit an ignored SIGINT: Ctrl-C is the caller's
+            for _ in range(self.processes):
+                helper = subprocess.Popen([sys.executable, "-m", "vfcc.report.render"], stdin=subprocess.PIPE,
+                                          stdout=subprocess.PIPE, env=env)  # fmt: skip
+                self._helpers.append(helper)
+                thread = threading.Thread(target=self._feed, args=(helper,), daemon=True, name="vfcc-figures")
+                thread.start()
+                self._threads.append(thread)
         return self
+
+    def _feed(self, helper: subprocess.Popen[bytes]) -> None:
+        """Thread: send the queued figures to ``helper`` one at a time and set their futures."""
+        assert helper.stdin is not None and helper.stdout is not None
+        while (job := self._queue.get()) is not None:
+            blob, future = job
+            if not future.set_running_or_notify_cancel():
+                continue
+            try:
+                _send(helper.stdin, (blob, self.formats, self.dpi))
+                status, value = _receive(helper.stdout)
+            except (OSError, EOFError) as exc:
+                future.set_exception(HelperStopped(f"helper process {helper.pid} stopped: {exc}"))
+                continue
+            if status == "ok":
+                future.set_result(value)
+            else:
+                future.set_exception(value)
 
     def __exit__(
         self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
     ) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        if not self._helpers:
+            return
+        if kind is not None:  # drop what is not drawn yet and stop the helpers now
+            for _, job in self._jobs:
+                if isinstance(job, Future):
+                    job.cancel()
+            for helper in self._helpers:
+                helper.kill()
+        for _ in self._threads:
+            self._queue.put(None)
+        for thread in self._threads:
+            thread.join()
+        for helper in self._helpers:
+            if helper.stdin is not None:
+                with contextlib.suppress(OSError):  # a helper that was killed: nothing to flush to
+                    helper.stdin.close()
+            helper.wait()
+            if helper.stdout is not None:
+                helper.stdout.close()
+        self._helpers, self._threads = [], []
 
     def submit(self, name: str, fig: Figure) -> None:
         """Queue ``fig`` under ``name`` (rendered at once when there are no helper processes)."""
-        if self._pool is None:
+        if not self._helpers:
             self._jobs.append((name, figure_bytes(fig, self.formats, self.dpi)))
             return
-        blob = pickle.dumps(fig, protocol=pickle.HIGHEST_PROTOCOL)
-        self._jobs.append((name, self._pool.submit(_render_pickled, blob, self.formats, self.dpi)))
+        future: Future[dict[str, bytes]] = Future()
+        self._queue.put((pickle.dumps(fig, protocol=pickle.HIGHEST_PROTOCOL), future))
+        self._jobs.append((name, future))
 
     def results(self) -> Iterator[tuple[str, dict[str, bytes]]]:
         """``(name, {format: bytes})`` of every submitted figure, in submission order.
@@ -162,7 +252,8 @@ class FigureRenderer:
         Raises
         ------
         RuntimeError
-            A figure failed in its helper (the helper's error is the cause) or a helper stopped.
+            A figure failed in its helper (the helper's error, with its traceback, is the cause) or a
+            helper stopped.
         """
         for name, job in self._jobs:
             if isinstance(job, dict):
@@ -170,8 +261,20 @@ class FigureRenderer:
                 continue
             try:
                 yield name, job.result()
-            except BrokenProcessPool as exc:
+            except HelperStopped as exc:
                 why = f"the helper process drawing figure {name!r} stopped (killed, out of memory?)"
                 raise RuntimeError(why) from exc
             except Exception as exc:
                 raise RuntimeError(f"figure {name!r} could not be drawn in its helper process: {exc}") from exc
+
+
+#: Folder holding the ``vfcc`` package: first on the helpers' ``PYTHONPATH`` (they run this same code).
+_PACKAGE_ROOT = str(Path(__file__).resolve().parents[2])
+#: Thread pools of the numerical libraries in a helper (it draws; a BLAS pool per core only costs memory).
+_HELPER_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+if __name__ == "__main__":  # a helper: requests on stdin, replies on the original stdout (prints go to stderr)
+    _replies = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
+    os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
+    serve(sys.stdin.buffer, _replies)
