@@ -120,7 +120,7 @@ def test_chunked_nonlinear_runs_keep_the_samples_and_peaks_of_every_step() -> No
     motion = GroundMotion(acceleration=3.0 * np.sin(2 * np.pi * 1.2 * t) * np.exp(-t), dt=0.01, name="burst")
     loading = hazard_loading(SeismicHazard(name="EQ", motion=motion, scaling="none"), builder.vfcc_model, dt=0.002)
     setup = builder.setup("on")
-    assert keep_every_of(setup, loading, 0.02) == 10 and keep_every_of(builder.setup("un"), loading, 0.02) == 1
+    assert keep_every_of(setup, loading, 0.02) == 10 and keep_every_of(builder.setup("un"), loading, 0.02) == 10
     (full,) = run_case_batch(setup, [loading], history="full")
     (kept,) = run_case_batch(setup, [loading], history=0.02)
     (peaks_only,) = run_case_batch(setup, [loading], keep_every=PEAK_RUN_KEEP_EVERY)
@@ -135,3 +135,32 @@ def test_chunked_nonlinear_runs_keep_the_samples_and_peaks_of_every_step() -> No
     for r in (kept, peaks_only):
         assert r.peaks["drift_max"] == drift and r.peaks["accel_max"] == accel
         np.testing.assert_array_equal(r.profiles["cladding"], np.abs(ref["cladding_displacement"].values).max(axis=0))
+
+
+def test_linear_runs_keep_the_samples_and_peaks_of_every_step() -> None:
+    """The UN case (linear, one modal pass keeping every k-th step) against its full-step run: the saved
+    samples are the full history's every k-th step, the peaks and profiles the max over every step."""
+    from vfcc.control.cases import CaseBuilder
+    from vfcc.hazards.excitations import SeismicHazard, hazard_loading
+    from vfcc.hazards.records import GroundMotion
+    from vfcc.study.case_runner import PEAK_RUN_KEEP_EVERY, run_case_batch
+
+    builder = CaseBuilder("sac9")
+    t = np.arange(301) * 0.01
+    motion = GroundMotion(acceleration=3.0 * np.sin(2 * np.pi * 1.2 * t) * np.exp(-t), dt=0.01, name="burst")
+    loading = hazard_loading(SeismicHazard(name="EQ", motion=motion, scaling="none"), builder.vfcc_model, dt=0.002)
+    setup = builder.setup("un")
+    (full,) = run_case_batch(setup, [loading], history="full")
+    (kept,) = run_case_batch(setup, [loading], history=0.02)
+    (peaks_only,) = run_case_batch(setup, [loading], keep_every=PEAK_RUN_KEEP_EVERY)
+    ref = full.history
+    assert ref is not None and kept.history is not None
+    assert kept.history.attrs["decimation_step"] == 10 and "keep_every" not in kept.history.attrs
+    np.testing.assert_array_equal(kept.history["time"].values, ref["time"].values[::10])
+    for name in kept.history.data_vars:
+        np.testing.assert_array_equal(kept.history[name].values, decimate(ref, 0.02)[name].values)
+    for r in (kept, peaks_only):
+        assert r.peaks["drift_max"] == np.abs(ref["drift_ratio"].values).max()
+        assert r.peaks["accel_max"] == np.abs(ref["floor_acceleration"].values).max()
+        np.testing.assert_array_equal(r.profiles["cladding"], np.abs(ref["cladding_displacement"].values).max(axis=0))
+        np.testing.assert_array_equal(r.profiles["drift"], np.abs(ref["drift_ratio"].values).max(axis=0))

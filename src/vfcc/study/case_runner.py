@@ -86,7 +86,7 @@ class CaseResult:
 #: zlib compress the study's histories ≈ 13 % more.
 HISTORY_SIGNIFICANT_BITS = 19
 
-#: Steps between the samples a nonlinear run keeps when only its peaks are used (ASSUMED: any value
+#: Steps between the samples a run keeps when only its peaks are used (ASSUMED: any value
 #: gives the same peaks, taken over every step; 500 keeps a 600-s wind run at 2 ms to 601 samples, and
 #: divides the chunks of :func:`vfcc.simulate.chunks.simulate_decimated` so their memory stays bounded).
 PEAK_RUN_KEEP_EVERY = 500
@@ -140,11 +140,11 @@ def _sampled(ds: xr.Dataset, history_dt: float) -> xr.Dataset:
 
 
 def keep_every_of(setup: CaseSetup, loading: Loading, history: str | float | None) -> int:
-    """Steps between the samples a run keeps (``keep_every`` of :func:`vfcc.simulate.simulate`): for a
-    nonlinear run whose history is saved every ``history`` seconds, k = round(history / dt); for one of
-    which only peaks are used (``history`` None), :data:`PEAK_RUN_KEEP_EVERY`; else 1 (every step: a full
-    history, or a linear run, whose modal histories are computed when read)."""
-    if setup.is_linear or history == "full":
+    """Steps between the samples a run keeps (``keep_every`` of :func:`vfcc.simulate.simulate`), linear or
+    not: for a run whose history is saved every ``history`` seconds, k = round(history / dt); for one of
+    which only peaks are used (``history`` None), :data:`PEAK_RUN_KEEP_EVERY`; for a full history
+    (``"full"``), 1."""
+    if history == "full":
         return 1
     if history is None:
         return PEAK_RUN_KEEP_EVERY
@@ -249,8 +249,8 @@ def run_case_batch(
     keep_every:
         Steps between the samples the simulation keeps (peaks are over every step regardless); None
         (default): ``history`` decides (:func:`keep_every_of`) when ``history`` is a sampling step, else 1.
-        A nonlinear run then runs in time chunks (:func:`vfcc.simulate.chunks.simulate_decimated`: bounded
-        memory, the same numbers); linear runs always keep every step.
+        A nonlinear run then runs in time chunks (:func:`vfcc.simulate.chunks.simulate_decimated`), a
+        linear one in one modal pass: bounded memory, the same numbers.
 
     Returns
     -------
@@ -262,7 +262,7 @@ def run_case_batch(
     if keep_every is None:
         keep = keep_every_of(setup, loadings[0], history) if isinstance(history, float | int) else 1
     else:
-        keep = 1 if setup.is_linear else positive_int("keep_every", keep_every, meaning="1 keeps every step")
+        keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
     try:
         ds, seconds = _simulate(setup, loadings, duration, energy, method, keep)
         return _results(setup, loadings, ds, seconds, history)

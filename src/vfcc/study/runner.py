@@ -376,17 +376,19 @@ def _cost(task: _StudyTask) -> float:
     return per_case * sum(CASE_COSTS.get(c.lower(), 1.0) for c in cases)
 
 
-#: Memory a linear (UN) run holds while it runs [bytes] per step and story, and per step (MEASURED in fresh
-#: processes, 20:20 UTC, 600-s wind runs of 300 001 steps through :func:`run_case_batch`: sac9 +272 MB,
-#: sac20 +488 MB over the process: floor displacements, drifts, the stacked outputs its peaks read, loads).
-LINEAR_RUN_BYTES = (64.0, 320.0)
+#: Memory a linear (UN) run kept every k-th step holds while it runs [bytes] per step and story, and per
+#: step (MEASURED in fresh processes, 23:04 UTC, 600-s wind runs of 300 001 steps through
+#: :func:`run_case_batch` with ``history`` 0.1 s, the loading included: sac9 +48 MB, sac20 +116 MB over the
+#: process: the loads, their interpolation, one block of modal states and outputs, the kept samples).
+LINEAR_RUN_BYTES = (20.0, 0.0)
 #: Memory a nonlinear run kept every k-th step holds [bytes] per step and story of one chunk
-#: (:data:`vfcc.simulate.chunks.CHUNK_VALUES` values of states: ≈ 0.16 GB) and per step and story of the
-#: whole run (its loads, the kept samples) (MEASURED alike: sac9 ON +240 MB, sac20 ON +321 MB).
-NONLINEAR_RUN_BYTES = (320.0, 24.0)
+#: (:data:`vfcc.simulate.chunks.CHUNK_VALUES` values of states) and per step and story of the whole run
+#: (its loads and inputs, the kept samples) (MEASURED alike, the loading included: sac9 ON +271 MB, sac20
+#: ON +367 MB; sac20 ON with chunks of 12 500 and 6 250 steps: +271 and +245 MB).
+NONLINEAR_RUN_BYTES = (384.0, 29.0)
 #: What the study's tasks on threads may hold at once [bytes] (ASSUMED: with the process itself, ≈ 0.4–0.5
 #: GB of imports, caches, results and allocator slack, measured in a 2-thread run, ``vfcc reproduce`` stays
-#: within 1 GB): a long sac20 linear run runs beside short ones only.
+#: within 1 GB): the long nonlinear wind runs (0.27–0.37 GB each) run beside linear and short ones only.
 STUDY_MEMORY_BUDGET = 0.5e9
 
 
