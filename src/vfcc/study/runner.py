@@ -383,9 +383,10 @@ def _cost(task: _StudyTask) -> float:
 LINEAR_RUN_BYTES = (20.0, 0.0)
 #: Memory a nonlinear run kept every k-th step holds [bytes] per step and story of one chunk
 #: (:data:`vfcc.simulate.chunks.CHUNK_VALUES` values of states) and per step and story of the whole run
-#: (its loads and inputs, the kept samples) (MEASURED alike, the loading included: sac9 ON +271 MB, sac20
-#: ON +367 MB; sac20 ON with chunks of 12 500 and 6 250 steps: +271 and +245 MB).
-NONLINEAR_RUN_BYTES = (384.0, 29.0)
+#: (its compact loads, the kept samples) (MEASURED alike, 23:44 UTC on main 8ec8c04, the loading included:
+#: sac9 ON +263 MB, sac20 ON +309 MB, sac20 LQR +294 MB; sac20 ON at 963f2e6^ with chunks of 25 000,
+#: 12 500 and 6 250 steps: +367, +271 and +245 MB).
+NONLINEAR_RUN_BYTES = (450.0, 14.0)
 #: What the study's tasks on threads may hold at once [bytes] (ASSUMED: with the process itself, ≈ 0.4–0.5
 #: GB of imports, caches, results and allocator slack, measured in a 2-thread run, ``vfcc reproduce`` stays
 #: within 1 GB): the long nonlinear wind runs (0.27–0.37 GB each) run beside linear and short ones only.
