@@ -327,6 +327,13 @@ def _lazy(array: BackendArray) -> indexing.MemoryCachedArray:
     return indexing.MemoryCachedArray(indexing.LazilyIndexedArray(array))
 
 
+def _acting_loads(maps: OutputMaps, columns: np.ndarray) -> tuple[FloatArray, np.ndarray]:
+    """The floor accelerations' load map of the load ``columns`` of u = [a_g, p_w, p_b] (n, m), and the
+    positions in ``columns`` of the loads that act on them (for the floors the a_g column is exactly 0)."""
+    d_acc = maps.accel_loads[:, columns]
+    return d_acc, np.flatnonzero(np.any(d_acc != 0.0, axis=0))
+
+
 def _load_columns(loads: FloatArray, acting: np.ndarray) -> FloatArray:
     """loads[:, :, acting] as a C-contiguous array; ``loads`` itself (no copy) when ``acting`` (increasing)
     is every column, as for the 20 floor loads of a wind run (48 MB for 600 s of sac20 at 2 ms)."""
@@ -361,8 +368,7 @@ def modal_response_dataset(
     if not np.isfinite(np.sum(totals)):
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
     maps = output_maps(model, state_space)
-    d_acc = maps.accel_loads[:, columns]
-    acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
+    d_acc, acting = _acting_loads(maps, columns)
     u = _load_columns(loads, acting) if acting.size else None
     eye = np.eye(6 * n)
     later = ModalOutputs(
@@ -408,8 +414,7 @@ def modal_kept_dataset(
     n_rec = run.shape[0]
     eye = np.eye(6 * n)
     maps = output_maps(model, state_space)
-    d_acc = maps.accel_loads[:, columns]
-    acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
+    d_acc, acting = _acting_loads(maps, columns)
     u, d_u = (_load_columns(loads, acting), d_acc[:, acting]) if acting.size else (None, None)
     c_y = np.vstack([maps.accel, eye[n:n3], eye[n3 + n :]])  # the accelerations first: the load term's rows
     out = run.kept_outputs(eye[:n], model.building.story_heights, c_y, u, d_u, keep)
@@ -473,8 +478,7 @@ def response_dataset(
     maps = output_maps(model, state_space)
     if columns is None:
         columns = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
-    d_acc = maps.accel_loads[:, columns]
-    acting = np.flatnonzero(np.any(d_acc != 0.0, axis=0))  # for the floors the a_g column is exactly 0
+    d_acc, acting = _acting_loads(maps, columns)
     forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
     force_map = maps.accel_forces if device_forces is not None else np.zeros((n, 0))
     accel, drift = np.empty((n_rec, nt, n)), np.empty((n_rec, nt, n))
