@@ -207,6 +207,44 @@ def seg_matvec(matrix: SegArrays, x: FloatArray, out: FloatArray) -> None:  # pr
         out[i] = s
 
 
+@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
+def seg_matvec_plus(matrix: SegArrays, x: FloatArray, add: FloatArray, out: FloatArray) -> None:  # pragma: no cover
+    """out = M x + ``add`` for a row-segmented M (:func:`seg_matvec` with a precomputed term)."""
+    row_ptr, col, off, length, values = matrix
+    for i in range(row_ptr.shape[0] - 1):
+        s = 0.0
+        for r in range(row_ptr[i], row_ptr[i + 1]):
+            o = np.uint64(off[r])
+            c = np.uint64(col[r])
+            for t in range(np.uint64(length[r])):
+                s += values[o + t] * x[c + t]
+        out[i] = s + add[i]
+
+
+#: Steps per block of the loads' drive G0 u_k + G1 u_{k+1}, computed ahead by two BLAS products
+#: (:func:`load_drive_block`): two (block × N) buffers, a few hundred kB, stay in L2.
+DRIVE_BLOCK = 256
+
+
+@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
+def load_drive_block(
+    u: FloatArray, g0t: FloatArray, g1t: FloatArray, k: int, buf0: FloatArray, buf1: FloatArray
+) -> int:  # pragma: no cover
+    """buf0[l] = G0 u_{k+l} + G1 u_{k+l+1} for l < L (the returned block length, L ≤ ``buf0`` rows).
+
+    ``u`` (nt, m) are one record's loads, ``g0t``/``g1t`` (m, N) the transposed load maps of the loop
+    state (the drive does not depend on the state: it is taken out of the step product, whose memory
+    traffic bounds the loop)."""
+    k1 = min(k + buf0.shape[0], u.shape[0] - 1)
+    n = k1 - k
+    np.dot(u[k:k1], g0t, buf0[:n])
+    np.dot(u[k + 1 : k1 + 1], g1t, buf1[:n])
+    for l in range(n):
+        for i in range(buf0.shape[1]):
+            buf0[l, i] += buf1[l, i]
+    return n
+
+
 # ---------------------------------------------------------------------------------------------------
 # The nonlinear stepping loop: exact linear step + devices + controller (vfcc.simulate._nonlinear).
 
@@ -240,6 +278,7 @@ def nonlinear_kernel(
     read: SegArrays,
     ctrl: SegArrays,
     u: FloatArray,
+    load_t: tuple[FloatArray, FloatArray],
     s0: FloatArray,
     kind: int,
     ctrl_params: FloatArray,
@@ -271,7 +310,12 @@ def nonlinear_kernel(
         F_act = controller(kind, q_k, ẋ_c)                   (devices._kernels.controller_commands)
                 (LQG: q_k = −G_f X̂_k with ``ctrl_params`` = −G_f, and the estimated ẋ_c = X̂_k[vel0:])
         F_k = friction(F_act, ẋ_c) + bumpers(x_c, ẋ_c)       (held over the step)
-        s_{k+1} = ``step`` w_k = Φ s_k + Γ_f F_k + G0 u_k + G1 u_{k+1}   (exact: FOH loads, ZOH forces)
+        s_{k+1} = ``step`` w_k + d_k = Φ s_k + Γ_f F_k + G0 u_k + G1 u_{k+1}   (exact: FOH loads, ZOH forces)
+
+    The drive d_k = G0 u_k + G1 u_{k+1} of the loads does not depend on the state: it is computed ahead
+    for blocks of :data:`DRIVE_BLOCK` steps with two BLAS products (``load_t`` = (G0ᵀ, G1ᵀ), (m, N) in
+    loop coordinates), and ``step`` holds only the state and force columns of w. (The u_k positions of w
+    are still filled for the LQG sensors.)
 
     LQG (``kind`` = KIND_CLIPPED_LQG): the persistent controller state is the estimate X̂ (physical
     coordinates); after the forces, y_k = ``meas`` w_k (= C X_k + D F_k + E u_k) and the measured force
@@ -306,6 +350,10 @@ def nonlinear_kernel(
     obs_in = np.zeros(obs_gamma.shape[1])
     x_next = np.zeros(n_hat)
     v_hat = np.zeros(nc)
+    g0t, g1t = load_t
+    drive = np.zeros((DRIVE_BLOCK, n_s))
+    drive1 = np.zeros((DRIVE_BLOCK, n_s))
+    no_loads = np.zeros(n_s)
     for b in range(n_rec):
         dev = device_state[b]
         z[:] = dev[:nc]
@@ -316,7 +364,11 @@ def nonlinear_kernel(
         for i in range(n_s):
             w[state_pos[i]] = s0[b, i]
         states[b, 0] = s0[b]
+        block_start = block_end = 0
         for k in range(nt):
+            if m > 0 and k == block_end and k < nt - 1:
+                block_start = k
+                block_end = k + load_drive_block(u[b], g0t, g1t, k, drive, drive1)
             if k == nt - 1:  # the state a continued run starts from
                 _store_device_state(z, level, v_imp, cstate, dev)
             sk = states[b, k]
@@ -344,10 +396,10 @@ def nonlinear_kernel(
                 break
             for j in range(nc):
                 w[force_pos[j]] = fk[j]
-            for c in range(m):
-                w[u0_pos[c]] = u[b, k, c]
-                w[u1_pos[c]] = u[b, k + 1, c]
-            if lqg:  # sensors, then the estimator step
+            if lqg:  # sensors (they read u_k), then the estimator step
+                for c in range(m):
+                    w[u0_pos[c]] = u[b, k, c]
+                    w[u1_pos[c]] = u[b, k + 1, c]
                 seg_matvec(meas, w, y_meas)
                 for j in range(nc):
                     obs_in[j] = fk[j] + noise[b, k, j]
@@ -363,7 +415,10 @@ def nonlinear_kernel(
                 for i in range(n_hat):
                     cstate[i] = x_next[i]
             sn = states[b, k + 1]
-            seg_matvec(step, w, sn)
+            if m > 0:
+                seg_matvec_plus(step, w, drive[k - block_start], sn)
+            else:
+                seg_matvec_plus(step, w, no_loads, sn)
             for i in range(n_s):
                 w[state_pos[i]] = sn[i]
 

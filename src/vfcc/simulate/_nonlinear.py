@@ -25,9 +25,14 @@ is its plain-numpy twin (physical coordinates, dense products, all records advan
 compiled loop changes the round-off, and why that is harmless (checked by
 ``tests/simulate/test_kernel_regression.py`` on every paper case: peaks within 1e-6 relative):
 
-- the products are row-segmented and reordered (:func:`_loop_maps`): entries of Φ, Γ_f, G0, G1 and the
+- the products are row-segmented and reordered (:func:`_loop_maps`): entries of Φ, Γ_f and the
   LQR gain below 1e-19 of their row's largest (in balanced units) are dropped — far below the 1e-14
   round-off of the dense sums — and the sums are reassociated (vectorised);
+- the loads' drive G0 u_k + G1 u_{k+1} (it does not depend on the state) is computed ahead in blocks of
+  steps by BLAS (dense, nothing dropped) and added to the step product: the sum Φ s + Γ_f F + drive is
+  associated differently from one dense product, a change at round-off level. It takes the 2m load
+  columns out of the per-step product, whose memory traffic bounds the loop (sac20 wind: 12 810 → 11 306
+  stored entries per step);
 - the device laws use a table exponential within 2 ulp of libm;
 - records are split among threads (one record's arithmetic never depends on the split).
 
@@ -195,7 +200,8 @@ class _LoopMaps:
     """The constant maps of the compiled loop for one discrete model and input set (see
     :func:`vfcc.simulate._kernels.nonlinear_kernel`)."""
 
-    step: _kernels.Segmented  # s_{k+1} = step · w_k
+    step: _kernels.Segmented  # s_{k+1} = step · w_k + G0 u_k + G1 u_{k+1} (step: the state and force columns)
+    load_t: tuple[FloatArray, FloatArray]  # (G0ᵀ, G1ᵀ) of the active inputs in loop coordinates, (m, N)
     step_t: FloatArray  # the dense step over w, transposed (physical coordinates; lockstep groups), else empty
     layout: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # positions in w of s, F, u_k, u_{k+1}
     read_index: np.ndarray  # indices in s of [x_c; ẋ_c] (physical coordinates), else empty
@@ -252,7 +258,8 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         step_dense[:, position] = square[:n_s]
         w_scale = np.empty(size)
         w_scale[position] = scale
-        step = _kernels.segmented(step_dense, w_scale, merge_gap=16)
+        step = _kernels.segmented(step_dense[:, :coupled], w_scale[:coupled], merge_gap=16)  # loads: load_t
+        load_rows = np.eye(n_s)
         read_index = np.concatenate([n + np.arange(nc), 4 * n + np.arange(nc)]).astype(np.int64)
         read = _kernels.segmented(np.zeros((0, n_s)))
         to_loop, state_scale = np.eye(n_s), scale[:n_s]
@@ -264,7 +271,8 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         for p, i in enumerate(form.single_index):
             d[i, i] = form.single_coef[p]
         position = np.arange(size, dtype=np.int64)
-        step = _kernels.segmented(np.hstack([d, form.T_inv @ inputs]), tolerance=0.0)
+        step = _kernels.segmented(np.hstack([d, form.T_inv @ discrete.Gf]), tolerance=0.0)
+        load_rows = form.T_inv
         read_index = np.zeros(0, dtype=np.int64)
         read = _kernels.segmented(select @ form.T, tolerance=0.0)
         to_loop, state_scale = form.T, np.ones(n_s)
@@ -275,7 +283,9 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         np.ascontiguousarray(position[n_s + nc : n_s + nc + m]),
         np.ascontiguousarray(position[n_s + nc + m :]),
     )
-    out = _LoopMaps(step, step_t, layout, read_index, read, to_loop, state_scale, size)
+    load_t = (np.ascontiguousarray((load_rows @ discrete.G0[:, active]).T),
+              np.ascontiguousarray((load_rows @ discrete.G1[:, active]).T))  # fmt: skip
+    out = _LoopMaps(step, load_t, step_t, layout, read_index, read, to_loop, state_scale, size)
     discrete._cache[key] = out
     return out
 
@@ -382,7 +392,7 @@ def simulate_devices_compiled(
     def run(b0: int, b1: int) -> None:
         _kernels.nonlinear_kernel(
             maps.step.arrays(), maps.layout, maps.read_index, maps.read.arrays(), ctrl.arrays(),
-            u[b0:b1], s0[b0:b1], controller.code, params, device_state[b0:b1],
+            u[b0:b1], maps.load_t, s0[b0:b1], controller.code, params, device_state[b0:b1],
             est.phi, est.gamma, meas.arrays(), est.noise[b0:b1], 4 * n,
             nodes, decay, bump, has_b, limits, discrete.dt,
             states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
