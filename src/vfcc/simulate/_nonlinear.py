@@ -720,10 +720,16 @@ def _device_dataset(
             columns=run.columns,
         )  # fmt: skip
     except SimulationError:
-        limit = bumper_time_step_limit(model, devices)
-        hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
-        raise SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt") from None
+        raise diverged(model, devices, dt) from None
     return _label(ds, devices, run.controller)
+
+
+def diverged(model: StructureModel, devices: DeviceSet, dt: float) -> SimulationError:
+    """The error of a nonlinear run at step ``dt`` [s] whose states became non-finite (with the step the
+    bumpers' held contact force needs, when they set one)."""
+    limit = bumper_time_step_limit(model, devices)
+    hint = f"; with these bumpers the held contact force needs dt <= ~{limit:.2g} s" if limit else ""
+    return SimulationError(f"the nonlinear simulation diverged at dt = {dt:g} s{hint}; reduce dt")
 
 
 def simulate_with_devices(

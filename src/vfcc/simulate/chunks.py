@@ -25,21 +25,25 @@ import xarray as xr
 from vfcc._validation import FloatArray, positive_int
 from vfcc.control.semiactive import Controller
 from vfcc.devices.connectors import DeviceSet
-from vfcc.metrics import peak_name, time_peaks
+from vfcc.errors import SimulationError
+from vfcc.metrics import _abs_peaks, peak_name
 from vfcc.structure.model import StructureModel
 
 from . import _kernels
 from ._nonlinear import (
-    _device_dataset,
+    _Batch,
     _Estimation,
     _initial_levels,
     _label,
     _prepare,
     controller_arrays,
+    diverged,
+    energy_histories,
     simulate_devices_compiled,
 )
 from .discretize import discretize
 from .loads import Excitation
+from .response import floor_histories, response_dataset
 
 #: Histories whose peak over every step is kept (name → the dimension it keeps besides ``record``).
 PEAK_HISTORIES: dict[str, str] = {
@@ -110,70 +114,97 @@ def simulate_decimated(
     kept: dict[str, list[np.ndarray]] = {}
     peaks: dict[str, np.ndarray] = {}
     offsets: dict[str, np.ndarray] = {}
-    template: xr.Dataset | None = None
     bounds = _chunk_bounds(nt, keep, chunk)
     for index, (k0, k1) in enumerate(bounds):
+        loads = np.ascontiguousarray(run.loads[:, k0 : k1 + 1])
         out = simulate_devices_compiled(
-            model, discrete, np.ascontiguousarray(run.loads[:, k0 : k1 + 1]), np.ascontiguousarray(x), devices,
-            ctrl, device_state=carry, noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]), columns=run.columns,
+            model, discrete, loads, np.ascontiguousarray(x), devices, ctrl, device_state=carry,
+            noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]), columns=run.columns,
         )  # the run's load columns for every chunk (no scan per chunk)  # fmt: skip
-        part = run.inputs(k0, k1)  # this chunk's full-width inputs, for its Dataset only
-        ds = _device_dataset(model, out, part, run, batch, devices, energy=energy)  # diverged: SimulationError
         x = out[0][:, -1].copy()
-        template = ds if template is None else template
         last = index == len(bounds) - 1
         rows = np.arange(0, (k1 - k0 + 1) if last else (k1 - k0), keep)
-        _keep_chunk(ds, rows, kept, peaks, offsets)
-    assert template is not None
-    result = _assemble(template, kept, np.arange(0, nt, keep, dtype=float) * dt)
+        _keep_chunk(model, run, devices, (k0, k1), loads, out, rows, energy, (kept, peaks, offsets))
+    return _kept_dataset(model, run, batch, devices, {name: np.concatenate(v, axis=1) for name, v in kept.items()},
+                         peaks, keep)  # fmt: skip
+
+
+def _keep_chunk(
+    model: StructureModel,
+    run: _Batch,
+    devices: DeviceSet,
+    steps: tuple[int, int],
+    loads: FloatArray,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    rows: np.ndarray,
+    energy: bool,
+    into: tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray], dict[str, np.ndarray]],
+) -> None:
+    """Of one chunk (steps k0 … k1 of ``run``; its compact ``loads`` and the loop's ``out``): the
+    ``rows`` (steps) of the states, loads and device variables (and, with ``energy``, of the cumulative
+    energies, continued from the previous chunk's last values) into ``kept``, and the running peaks of
+    :data:`PEAK_HISTORIES` over every step (record, dim) into ``peaks`` (``into`` = (kept, peaks, offsets)).
+    No Dataset is built: the floor accelerations and drifts of every step are needed only for the peaks.
+    A non-finite state is the run's divergence error."""
+    kept, peaks, offsets = into
+    states, forces, commands, indents = out
+    n, n3 = model.n, model.n_dof
+    try:
+        accel, drift = floor_histories(model, model.state_space(), states, loads, run.columns, forces)
+    except SimulationError:
+        raise diverged(model, devices, run.dt) from None
+    every = {"drift_ratio": drift, "floor_acceleration": accel, "cladding_displacement": states[:, :, n:n3],
+             "bumper_indentation": indents, "device_force": forces, "command": commands}  # fmt: skip
+    for name in PEAK_HISTORIES:  # one compiled pass each, no |values| temporary
+        peak = _abs_peaks(every[name])
+        peaks[name] = np.maximum(peaks[name], peak) if name in peaks else peak
+    histories = {"states": states, "loads": loads, "device_force": forces, "command": commands,
+                 "bumper_indentation": indents}  # fmt: skip
+    if energy:
+        k0, k1 = steps
+        energies = energy_histories(model, states, run.inputs(k0, k1), forces, run.dt, run.columns)
+        for name, values in energies.items():
+            if name in _CUMULATIVE:  # each chunk's sums start at 0: continue the previous ones
+                if name in offsets:
+                    values = values + offsets[name][:, None, ...]
+                offsets[name] = values[:, -1].copy()
+            histories[name] = values
+    for name, values in histories.items():
+        kept.setdefault(name, []).append(values[:, rows])
+
+
+def _kept_dataset(
+    model: StructureModel,
+    run: _Batch,
+    batch: Sequence[Excitation],
+    devices: DeviceSet,
+    kept: dict[str, np.ndarray],
+    peaks: dict[str, np.ndarray],
+    keep: int,
+) -> xr.Dataset:
+    """The response Dataset of the kept steps (every ``keep``-th step of the run; ``kept`` holds their
+    states, compact loads, device variables and energies) with ``<variable>_peak`` over every step."""
+    states, loads = kept.pop("states"), kept.pop("loads")
+    inputs = np.zeros((*loads.shape[:2], run.active.size))
+    inputs[:, :, run.columns] = loads
+    node_dims = ("record", "time", "node")
+    variables: dict[str, tuple[tuple[str, ...], FloatArray]] = {
+        name: (node_dims, kept.pop(name)) for name in ("device_force", "command", "bumper_indentation")
+    }
+    if kept:  # the energies, in the order of the full run's Dataset
+        variables["dissipated_energy"] = (node_dims, kept.pop("dissipated_energy"))
+        variables.update({name: (("record", "time"), values) for name, values in kept.items()})
+    result = response_dataset(
+        model, model.state_space(), states, inputs, run.dt, names=run.names,
+        sources=[exc.source for exc in batch], device_forces=variables["device_force"][1], variables=variables,
+        columns=run.columns, keep=keep,
+    )  # fmt: skip
+    _label(result, devices, run.controller)  # the device variables' units, which their peaks take
     for name, dim in PEAK_HISTORIES.items():
         result[peak_name(name)] = (("record", dim), peaks[name])
         result[peak_name(name)].attrs.update(
             units=result[name].attrs.get("units", ""),
             long_name=f"max over every step of |{name}|",
         )
-    _label(result, devices, ctrl)
-    result.attrs.update(keep_every=keep, history_dt=keep * dt)
+    result.attrs.update(keep_every=keep, history_dt=keep * run.dt)
     return result
-
-
-def _keep_chunk(
-    ds: xr.Dataset,
-    rows: np.ndarray,
-    kept: dict[str, list[np.ndarray]],
-    peaks: dict[str, np.ndarray],
-    offsets: dict[str, np.ndarray],
-) -> None:
-    """Of one chunk's Dataset: the ``rows`` (steps) of every history into ``kept``, the running peaks of
-    :data:`PEAK_HISTORIES` over every step (record, dim) into ``peaks``, and the cumulative energies
-    continued from the previous chunk's last values (``offsets``)."""
-    for key, var in ds.data_vars.items():
-        name = str(key)
-        if "time" not in var.dims:
-            continue
-        axis = var.dims.index("time")
-        values = var.values
-        if name in _CUMULATIVE:  # each chunk's sums start at 0: continue the previous ones
-            if name in offsets:
-                values = values + np.expand_dims(offsets[name], axis)
-            offsets[name] = np.take(values, -1, axis=axis)
-        if name in PEAK_HISTORIES:  # (record, dim): one compiled pass, no |values| temporary
-            peak = time_peaks(ds, name)
-            peaks[name] = np.maximum(peaks[name], peak) if name in peaks else peak
-        kept.setdefault(name, []).append(np.take(values, rows, axis=axis))
-
-
-def _assemble(template: xr.Dataset, kept: dict[str, list[np.ndarray]], times: FloatArray) -> xr.Dataset:
-    """One Dataset of the kept steps: the variables, coordinates and attributes of the first chunk's
-    Dataset ``template``, each history the concatenation of its chunks' kept rows at ``times`` [s]."""
-    data: dict[str, xr.Variable] = {}
-    for key, var in template.data_vars.items():
-        name = str(key)
-        if name in kept:
-            values = np.concatenate(kept[name], axis=var.dims.index("time"))
-            data[name] = xr.Variable(var.dims, values, attrs=var.attrs)
-        else:
-            data[name] = var.variable
-    coords = {str(name): c.variable for name, c in template.coords.items() if "time" not in c.dims}
-    coords["time"] = xr.Variable("time", times, attrs=template["time"].attrs)
-    return xr.Dataset(data, coords=coords, attrs=template.attrs)

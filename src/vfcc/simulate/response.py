@@ -323,6 +323,55 @@ class ModalHistory(BackendArray):
         return np.asarray(y[0] if isinstance(b, int | np.integer) else y)
 
 
+def floor_histories(
+    model: StructureModel,
+    state_space: StateSpace,
+    states: FloatArray,
+    loads: FloatArray,
+    columns: np.ndarray,
+    device_forces: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray]:
+    """Absolute floor accelerations [m/s²] and story drift ratios [-] (B, nt, n) of state histories
+    (B, nt, 6n) under the compact ``loads`` (B, nt, m: the input ``columns`` of u = [a_g, p_w, p_b]) and
+    the ``device_forces`` (B, nt, 2n) [N] held over each step — the two histories of
+    :func:`response_dataset` that are not views of the states, without a Dataset (one compiled pass,
+    records on the loop's threads). A non-finite state is a :class:`~vfcc.errors.SimulationError`."""
+    maps = output_maps(model, state_space)
+    d_acc, acting = _acting_loads(maps, np.asarray(columns, dtype=np.int64))
+    return _floor_pass(model, maps, states, _load_columns(loads, acting), d_acc[:, acting], device_forces)
+
+
+def _floor_pass(
+    model: StructureModel,
+    maps: OutputMaps,
+    states: FloatArray,
+    u: FloatArray,
+    load_map: FloatArray,
+    device_forces: FloatArray | None,
+) -> tuple[FloatArray, FloatArray]:
+    """(accel, drift) (B, nt, n) of :func:`_floor_accelerations` over the acting loads ``u`` (B, nt, m')
+    with their map (n, m'), the records shared among the loop's threads; checks that every state is finite."""
+    n = model.n
+    n_rec, nt, _ = states.shape
+    forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
+    force_map = maps.accel_forces if device_forces is not None else np.zeros((n, 0))
+    accel, drift = np.empty((n_rec, nt, n)), np.empty((n_rec, nt, n))
+    x, f = np.ascontiguousarray(states), np.ascontiguousarray(forces)
+    heights = np.ascontiguousarray(model.building.story_heights, dtype=float)
+    x_map, f_map, u_map = _entries(maps.accel), _entries(force_map), _entries(load_map)
+    totals = np.zeros(n_rec)
+
+    def records(b0: int, b1: int) -> None:  # the records are independent: shared among the loop's threads
+        totals[b0] = _floor_accelerations(
+            x[b0:b1], x_map, f[b0:b1], f_map, u[b0:b1], u_map, heights, accel[b0:b1], drift[b0:b1]
+        )
+
+    run_parallel(records, n_rec)
+    if not np.isfinite(float(totals.sum())):  # NaN and ±inf propagate through the sum
+        raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
+    return accel, drift
+
+
 def _lazy(array: BackendArray) -> indexing.MemoryCachedArray:
     return indexing.MemoryCachedArray(indexing.LazilyIndexedArray(array))
 
@@ -464,6 +513,7 @@ def response_dataset(
     device_forces: FloatArray | None = None,
     variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None = None,
     columns: np.ndarray | None = None,
+    keep: int = 1,
 ) -> xr.Dataset:
     """Turn state histories (B, nt, 6n) and inputs (B, nt, 1+3n) into the response Dataset.
 
@@ -471,32 +521,16 @@ def response_dataset(
     floor accelerations through B_f. Reused by the nonlinear driver, which passes its own ``variables``
     (name → (dims, values)) to be put in the same Dataset, and the ``columns`` of the inputs that are
     not zero throughout (default: found by a scan). The floor accelerations come from one compiled pass
-    with the sparse :class:`OutputMaps`, which also checks that every state is finite.
+    with the sparse :class:`OutputMaps`, which also checks that every state is finite. ``keep``: the
+    samples are every ``keep``-th step of ``dt`` [s] (the time coordinate 0, keep dt, 2 keep dt, …).
     """
     n, n3 = model.n, model.n_dof
-    n_rec, nt, _ = states.shape
     maps = output_maps(model, state_space)
     if columns is None:
         columns = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
     d_acc, acting = _acting_loads(maps, columns)
-    forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
-    force_map = maps.accel_forces if device_forces is not None else np.zeros((n, 0))
-    accel, drift = np.empty((n_rec, nt, n)), np.empty((n_rec, nt, n))
-    x, f = np.ascontiguousarray(states), np.ascontiguousarray(forces)
     u = np.ascontiguousarray(inputs[:, :, columns[acting]])
-    heights = np.ascontiguousarray(model.building.story_heights, dtype=float)
-    x_map, f_map, u_map = _entries(maps.accel), _entries(force_map), _entries(d_acc[:, acting])
-    totals = np.zeros(n_rec)
-
-    def records(b0: int, b1: int) -> None:  # the records are independent: shared among the loop's threads
-        totals[b0] = _floor_accelerations(
-            x[b0:b1], x_map, f[b0:b1], f_map, u[b0:b1], u_map, heights, accel[b0:b1], drift[b0:b1]
-        )
-
-    run_parallel(records, n_rec)
-    total = float(totals.sum())
-    if not np.isfinite(total):  # NaN and ±inf propagate through the sum
-        raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
+    accel, drift = _floor_pass(model, maps, states, u, d_acc[:, acting], device_forces)
     histories = {
         "floor_displacement": states[:, :, :n],
         "drift_ratio": drift,
@@ -504,7 +538,7 @@ def response_dataset(
         "cladding_displacement": states[:, :, n:n3],
         "cladding_velocity": states[:, :, n3 + n :],
     }
-    return _assemble(model, histories, inputs[:, :, 0], dt, names, sources, variables)
+    return _assemble(model, histories, inputs[:, :, 0], dt, names, sources, variables, keep=keep)
 
 
 _HISTORY_DIMS = {
