@@ -164,3 +164,19 @@ def test_synthetic_motion_requires_explicit_randomness() -> None:
         synthetic_ground_motion(s, duration=10.0, dt=0.0, seed=1)
     with pytest.raises(NonFiniteInputError, match="duration"):
         synthetic_ground_motion(s, duration=float("nan"), dt=0.01, seed=1)
+
+
+def test_oscillator_variance_white_noise_and_numpy_twin() -> None:
+    """One-sided white noise G = 1: ∫_0^∞ |H|² dw = π / (4 ξ w³) (closed form), less the bands beyond the
+    grid's end W (≈ 1/(3 W³)) and below its start w0 (≈ w0 / w⁴); the compiled sum equals the numpy twin."""
+    from vfcc.hazards import _kernels
+    from vfcc.hazards.seismic import _oscillator_variance_factor
+
+    w = np.linspace(0.05, 400.0, 8000)
+    wo, xi = np.array([2.0, 5.0, 10.0]), 0.05
+    exact = np.pi / (4 * xi * wo**3) - 1 / (3 * w[-1] ** 3) - w[0] / wo**4
+    np.testing.assert_allclose(_oscillator_variance_factor(w, np.ones_like(w), wo, xi), exact, rtol=2e-6)
+    rng = np.random.default_rng(5)
+    wf, gw = np.linspace(0.1, 60.0, 5003), rng.uniform(0.0, 1.0, 5003)
+    np.testing.assert_allclose(_kernels.oscillator_variance_nb(wf, gw, wo, xi),
+                               _kernels.oscillator_variance_py(wf, gw, wo, xi), rtol=1e-13)  # fmt: skip

@@ -11,7 +11,7 @@ from numba import njit
 from vfcc._validation import FloatArray
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def sdof_peaks_nb(
     acc: np.ndarray,
     phi: np.ndarray,
@@ -25,6 +25,7 @@ def sdof_peaks_nb(
 
     ``phi[j]`` (2×2), ``b0[j]``, ``b1[j]`` (2,) are the exact first-order-hold coefficients of
     oscillator j for the sub-step dt/substeps[j]: x⁺ = phi x + b0 a_k + b1 a_{k+1}. Returns (n_osc, 3).
+    Releases the GIL (the study's set-up runs the buildings' suites on two threads).
     """
     n_osc = phi.shape[0]
     nt = acc.shape[0]
@@ -94,4 +95,57 @@ def sdof_peaks_py(
             mv = max(mv, abs(x[1]))
             ma = max(ma, abs(2.0 * damping * omega[j] * x[1] + omega[j] ** 2 * x[0]))
         out[j] = (mu, mv, ma)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def oscillator_variance_nb(wf: np.ndarray, gw: np.ndarray, w_osc: np.ndarray, damping: float) -> np.ndarray:
+    """Σ_i gw_i |H(wf_i; w_j)|² for each oscillator frequency w_j [rad/s], |H|² = 1/((w_j²−w²)²+(2ξ w_j w)²).
+
+    ``wf`` [rad/s] and ``gw`` (PSD × trapezoid weight) are the fine grid of
+    :func:`vfcc.hazards.seismic._oscillator_variance_factor`; four interleaved partial sums (the terms are
+    positive: the round-off stays ≈ 1e-15 relative). Releases the GIL.
+    """
+    out = np.empty(w_osc.size)
+    n = wf.size
+    for j in range(w_osc.size):
+        wj = w_osc[j]
+        wj2 = wj * wj
+        c = 2.0 * damping * wj
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        i = 0
+        while i + 3 < n:
+            d0 = wj2 - wf[i] * wf[i]
+            e0 = c * wf[i]
+            d1 = wj2 - wf[i + 1] * wf[i + 1]
+            e1 = c * wf[i + 1]
+            d2 = wj2 - wf[i + 2] * wf[i + 2]
+            e2 = c * wf[i + 2]
+            d3 = wj2 - wf[i + 3] * wf[i + 3]
+            e3 = c * wf[i + 3]
+            s0 += gw[i] / (d0 * d0 + e0 * e0)
+            s1 += gw[i + 1] / (d1 * d1 + e1 * e1)
+            s2 += gw[i + 2] / (d2 * d2 + e2 * e2)
+            s3 += gw[i + 3] / (d3 * d3 + e3 * e3)
+            i += 4
+        while i < n:
+            d0 = wj2 - wf[i] * wf[i]
+            e0 = c * wf[i]
+            s0 += gw[i] / (d0 * d0 + e0 * e0)
+            i += 1
+        out[j] = (s0 + s1) + (s2 + s3)
+    return out
+
+
+def oscillator_variance_py(wf: FloatArray, gw: FloatArray, w_osc: FloatArray, damping: float) -> FloatArray:
+    """Plain-numpy twin of :func:`oscillator_variance_nb` (the |H|² matrix in chunks, times ``gw``)."""
+    out = np.empty(w_osc.size)
+    chunk = max(1, int(4_000_000 // wf.size))
+    for start in range(0, w_osc.size, chunk):
+        wj = w_osc[start : start + chunk, None]
+        h2 = 1.0 / ((wj**2 - wf[None, :] ** 2) ** 2 + (2.0 * damping * wj * wf[None, :]) ** 2)
+        out[start : start + chunk] = h2 @ gw
     return out

@@ -196,8 +196,11 @@ def _oscillator_variance_factor(
     """∫ G(w) |H(w; w_j)|² dw [m²] for each oscillator frequency w_j, |H|² = 1/((w_j²−w²)²+(2xi w_j w)²).
 
     G is interpolated linearly (zero outside the grid) onto a grid fine enough to resolve the
-    half-power band xi w_j of the lowest oscillator, then integrated by the trapezoid rule.
+    half-power band xi w_j of the lowest oscillator, then integrated by the trapezoid rule (compiled:
+    :func:`vfcc.hazards._kernels.oscillator_variance_nb`).
     """
+    from vfcc.hazards import _kernels
+
     w0, w1 = float(omega_grid[0]), float(omega_grid[-1])
     dw = float(omega_grid[1] - omega_grid[0])
     h = min(dw, 0.25 * damping * float(np.min(w_osc)))
@@ -208,13 +211,7 @@ def _oscillator_variance_factor(
     weights[0] *= 0.5
     weights[-1] *= 0.5
     gw = gf * weights
-    out = np.empty(w_osc.size)
-    chunk = max(1, int(4_000_000 // n_fine))
-    for start in range(0, w_osc.size, chunk):
-        wj = w_osc[start : start + chunk, None]
-        h2 = 1.0 / ((wj**2 - wf[None, :] ** 2) ** 2 + (2.0 * damping * wj * wf[None, :]) ** 2)
-        out[start : start + chunk] = h2 @ gw
-    return out
+    return _kernels.oscillator_variance_nb(wf, gw, np.ascontiguousarray(w_osc, dtype=np.float64), float(damping))
 
 
 def psd_response_spectrum(
