@@ -230,3 +230,15 @@ def test_chy093_scale_factors_as_in_sources(ground_motion_dir: Path) -> None:
     sf = scale_factor_to_spectrum(m, DesignSpectrum(), [2.27, 3.78])
     np.testing.assert_allclose(sf, [2.21, 1.60], atol=0.006)
     assert isinstance(scale_factor_to_spectrum(m, DesignSpectrum(), 2.27), float)
+
+
+def test_fast_value_path_accepts_exactly_the_peer_number_forms() -> None:
+    """The one-pass reading of well-formed data lines gives what the token-by-token reader gives, and
+    leaves every other spelling (nan, inf, 1_0, glued or garbled numbers, a wrong count) to it."""
+    from vfcc.hazards.records import _parse_float, _well_formed_values
+
+    for good in ("-.1234E-03", "1.5", "2D-3", "5.", "+7", "0.25d+1"):
+        assert _well_formed_values([f" {good}  {good}"], 2) == [_parse_float(good)] * 2, good
+    for bad in ("nan", "inf", "1_0", "1.2.3", "-.1E-01-.5E-01", "1e", "E1", "٣"):
+        assert _well_formed_values([bad], 1) is None, bad
+    assert _well_formed_values(["1.0 2.0"], 3) is None

@@ -125,6 +125,9 @@ _NGA_HEADER_REVERSED = re.compile(
 )
 _LEGACY_HEADER = re.compile(rf"^\s*(\d+){_END}\s+({_NUMBER}){_END}\s+NPTS\s*,?\s*DT", re.IGNORECASE)
 _TOKEN = re.compile(_NUMBER)
+#: The characters of PEER's number forms: over them Python's ``float`` reads exactly :data:`_NUMBER`
+#: (sign, digits with at most one point, an exponent after E/e, D/d read as E/e).
+_NUMBER_CHARS = str.maketrans("", "", "0123456789+-.EeDd")
 _UNITS = {
     "G": G,
     "CM/S/S": 0.01,
@@ -256,6 +259,45 @@ def read_at2(path: str | Path, *, name: str | None = None, source: MotionSource 
             line=4,
         )  # fmt: skip
     factor = _units_factor(label, lines[2])
+    values = _well_formed_values(lines[4:], npts)
+    acc = np.asarray(values if values is not None else _checked_values(label, lines, npts), dtype=np.float64)
+    if not np.all(np.isfinite(acc)):
+        bad = int(np.flatnonzero(~np.isfinite(acc))[0])
+        raise RecordFormatError(label, f"value {bad + 1} is not finite ({acc[bad]})")
+    title = name if name is not None else p.stem
+    return GroundMotion(
+        acceleration=acc * factor,
+        dt=dt,
+        name=title,
+        source=source,
+        path=label,
+        description=" / ".join(s.strip() for s in lines[:2]),
+    )
+
+
+def _well_formed_values(data_lines: list[str], npts: int) -> list[float] | None:
+    """The values of the data lines when every token is one number in PEER's forms and there are ``npts``
+    of them: the block holds only blanks and :data:`_NUMBER_CHARS`, over which ``float`` accepts exactly
+    the :data:`_NUMBER` forms (no ``nan``, ``inf``, ``1_0``, other digits). None otherwise (glued or bad
+    tokens, a wrong count): then :func:`_checked_values` reads the lines one by one and names the faulty one.
+    """
+    block = "\n".join(data_lines)
+    rest = block.translate(_NUMBER_CHARS)
+    if rest and not rest.isspace():
+        return None
+    tokens = block.replace("D", "E").replace("d", "e").split()
+    if len(tokens) != npts:
+        return None
+    try:
+        return [float(t) for t in tokens]
+    except ValueError:
+        return None
+
+
+def _checked_values(label: str, lines: list[str], npts: int) -> list[float]:
+    """The values of an AT2 file's data lines (after the 4 header lines), token by token, glued fixed-width
+    numbers split (:func:`_split_numbers`); :class:`RecordFormatError` naming the line of a non-number,
+    of the value past NPTS, or of the last value of a truncated file."""
     values: list[float] = []
     last_line = 4
     for number, line in enumerate(lines[4:], start=5):
@@ -277,17 +319,4 @@ def read_at2(path: str | Path, *, name: str | None = None, source: MotionSource 
         raise RecordFormatError(
             label, f"truncated: {len(values)} values read, the header says NPTS = {npts}", line=last_line
         )
-    acc = np.asarray(values, dtype=np.float64)
-    if not np.all(np.isfinite(acc)):
-        bad = int(np.flatnonzero(~np.isfinite(acc))[0])
-        raise RecordFormatError(label, f"value {bad + 1} is not finite ({acc[bad]})")
-    title = name if name is not None else p.stem
-    return GroundMotion(
-        acceleration=acc * factor,
-        dt=dt,
-        name=title,
-        source=source,
-        path=label,
-        description=" / ".join(s.strip() for s in lines[:2]),
-    )
-
+    return values
