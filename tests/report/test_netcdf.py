@@ -79,3 +79,45 @@ def test_provenance_of_a_record_run(tmp_path: Path) -> None:
     assert RecordFile.of(record, root=tmp_path).name == "data/EQ.AT2"
     shown = command_line(["vfcc", "simulate", "--hazard", f"record:{record}", f"--out={tmp_path}/x/y.nc"])
     assert str(tmp_path) not in shown and "EQ.AT2" in shown and "y.nc" in shown
+
+
+def test_history_writer_helper_writes_the_same_files(blast_history: xr.Dataset, tmp_path: Path) -> None:
+    """The helper process's files equal write_history's here (data, attributes, compression)."""
+    from vfcc.report.netcdf import PARTIAL_SUFFIX, HistoryWriter
+
+    prov = Provenance.current(command="vfcc test")
+    here = write_history(blast_history, tmp_path / "here.nc", provenance=prov, attrs={"case": "ON"})
+    with HistoryWriter() as writer:
+        there = writer.submit(blast_history, tmp_path / "there.nc", provenance=prov, attrs={"case": "ON"})
+        assert there == tmp_path / "there.nc"
+    assert not list(tmp_path.glob(f"*{PARTIAL_SUFFIX}"))
+    xr.testing.assert_identical(read_history(here), read_history(there))
+    with netCDF4.Dataset(here) as a, netCDF4.Dataset(there) as b:
+        assert {n: a[n].filters() for n in a.variables} == {n: b[n].filters() for n in b.variables}
+
+
+def test_history_writer_errors_surface_and_leave_no_file(blast_history: xr.Dataset, tmp_path: Path) -> None:
+    from vfcc.report.netcdf import HistoryWriter
+
+    with pytest.raises(RuntimeError, match="could not be written") as info:
+        with HistoryWriter() as writer:
+            writer.submit(blast_history, tmp_path / "bad.nc", decimate=-1.0)  # refused in the helper
+    why = str(info.value.__cause__) + "".join(getattr(info.value.__cause__, "__notes__", []))
+    assert "InvalidInputError" in why and "decimate" in why and "helper" in why  # type, field, where
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(RuntimeError, match="outside its 'with' block"):
+        HistoryWriter().submit(blast_history, tmp_path / "x.nc")
+
+
+def test_an_interrupted_history_writer_leaves_only_whole_files(blast_history: xr.Dataset, tmp_path: Path) -> None:
+    """Ctrl-C while files are queued: the helper stops at once; every .nc left is a whole history."""
+    from vfcc.report.netcdf import HistoryWriter
+
+    with pytest.raises(KeyboardInterrupt), HistoryWriter() as writer:
+        for i in range(6):
+            writer.submit(blast_history, tmp_path / f"h{i}.nc")
+        raise KeyboardInterrupt
+    drift = blast_history["drift_ratio"].values
+    for path in tmp_path.glob("*.nc"):
+        np.testing.assert_allclose(read_history(path)["drift_ratio"].values, drift, rtol=1e-6,
+                                   atol=1e-6 * float(np.abs(drift).max()))  # fmt: skip

@@ -131,3 +131,30 @@ def test_tasks_that_do_not_fit_the_memory_budget_together_never_overlap() -> Non
     with pytest.raises(InvalidInputError, match="memory_budget"):
         run_tasks(_timed, tasks, workers=2, executor="threads", memory=lambda t: 1.0, memory_budget=-1.0)
 
+
+
+def test_a_task_that_is_not_ready_lets_the_next_one_start() -> None:
+    """'b' (second longest) is not ready until 'a' has built its input: the free thread starts 'c'
+    meanwhile instead of waiting, and 'b' starts once the input is built (checked on the start times)."""
+    import threading
+    import time
+
+    built = threading.Event()
+    starts: dict[str, float] = {}
+
+    def work(task: tuple[str, float], tick) -> str:  # type: ignore[no-untyped-def]
+        name, seconds = task
+        starts[name] = time.perf_counter()
+        if name == "a":
+            time.sleep(0.3)
+            built.set()
+        elif name == "b":
+            assert built.is_set()  # it would have waited for 'a' here
+        time.sleep(seconds)
+        return name
+
+    tasks = [("a", 0.6), ("b", 0.5), ("c", 0.1)]
+    out = run_tasks(work, tasks, workers=2, executor="threads", cost=lambda t: t[1],
+                    ready=lambda t: t[0] != "b" or built.is_set())  # fmt: skip
+    assert out == ["a", "b", "c"]
+    assert starts["a"] < starts["c"] < starts["b"]

@@ -17,10 +17,18 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import pickle
+import queue
+import subprocess
+import sys
 import threading
+import traceback
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Literal
+from types import TracebackType
+from typing import IO, Any, Literal
 
 import numpy as np
 import xarray as xr
@@ -29,6 +37,7 @@ from vfcc._validation import positive_float
 from vfcc._version import __version__
 from vfcc.errors import InvalidInputError
 
+from ._pipes import receive, send
 from .provenance import Provenance
 
 #: CF units of the time coordinate; the epoch stands for the start of the excitation (nominal).
@@ -211,6 +220,141 @@ def _encoding(ds: xr.Dataset) -> dict[str, dict[str, object]]:
     return enc
 
 
+#: Suffix of a history file while a :class:`HistoryWriter` helper writes it (renamed when complete).
+PARTIAL_SUFFIX = ".partial"
+#: Folder holding the ``vfcc`` package: first on the helper's ``PYTHONPATH`` (it runs this same code).
+_PACKAGE_ROOT = str(Path(__file__).resolve().parents[2])
+#: Thread pools of the numerical libraries in the helper (it compresses; a BLAS pool only costs memory).
+_HELPER_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+class HistoryWriter:
+    """:func:`write_history` in a helper process, so that neither the GIL nor :data:`NETCDF_LOCK` of the
+    caller is held while a file is encoded and compressed (``vfcc reproduce`` on threads).
+
+    Use as a context manager: :meth:`submit` returns at once with the file's path; leaving the context
+    normally waits until every file is written, and raises the first error (the helper's, with its
+    traceback as a note); leaving it on an error or Ctrl-C stops the helper at once. The helper writes
+    each file as ``<name>.nc.partial`` and renames it when it is complete, so a ``.nc`` file is always
+    whole; an interrupted run leaves at most a ``.partial`` file.
+
+    The helper is a ``python -m vfcc.report.netcdf`` subprocess (not ``multiprocessing``: a script calling
+    :func:`vfcc.study.runner.run_study` needs no ``__main__`` guard) fed through its stdin by one thread
+    of this process; it imports numpy, xarray and netCDF4 only (≈ 1 s of CPU and ≈ 0.1 GB to start).
+    """
+
+    def __init__(self) -> None:
+        self._helper: subprocess.Popen[bytes] | None = None
+        self._thread: threading.Thread | None = None
+        self._queue: queue.Queue[tuple[bytes, Path] | None] = queue.Queue()
+        self._errors: list[BaseException] = []
+
+    def __enter__(self) -> HistoryWriter:
+        from vfcc._signals import children_ignore_sigint
+
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([_PACKAGE_ROOT, os.environ.get("PYTHONPATH", "")]))
+        env.update({k: v for k, v in _HELPER_THREADS.items() if k not in os.environ})
+        with children_ignore_sigint():  # the helper inherits an ignored SIGINT: Ctrl-C is the caller's
+            self._helper = subprocess.Popen([sys.executable, "-m", "vfcc.report.netcdf"], stdin=subprocess.PIPE,
+                                            stdout=subprocess.PIPE, env=env)  # fmt: skip
+        self._thread = threading.Thread(target=self._feed, daemon=True, name="vfcc-histories")
+        self._thread.start()
+        return self
+
+    def _feed(self) -> None:
+        """Thread: send the queued files to the helper one at a time and keep its errors."""
+        helper = self._helper
+        assert helper is not None and helper.stdin is not None and helper.stdout is not None
+        while (job := self._queue.get()) is not None:
+            blob, path = job
+            if self._errors:
+                continue  # the run fails anyway: write nothing more
+            try:
+                helper.stdin.write(len(blob).to_bytes(8, "little") + blob)
+                helper.stdin.flush()
+                status, value = receive(helper.stdout)
+            except (OSError, EOFError) as exc:
+                self._errors.append(RuntimeError(f"the helper process writing {path.name} stopped "
+                                                 f"(killed, out of memory?): {exc}"))  # fmt: skip
+                continue
+            except Exception as exc:  # a reply that does not unpickle: the run fails, the thread goes on
+                self._errors.append(exc)
+                continue
+            if status != "ok":
+                self._errors.append(value)
+
+    def submit(self, ds: xr.Dataset, path: str | Path, **options: Any) -> Path:
+        """Queue ``write_history(ds, path, **options)`` (see :func:`write_history`); returns the path.
+
+        Raises
+        ------
+        RuntimeError
+            An earlier file failed (the helper's error is the cause), or the writer is not started.
+        """
+        self._raise_errors()
+        if self._helper is None:
+            raise RuntimeError("HistoryWriter.submit outside its 'with' block")
+        target = Path(path)
+        self._queue.put((pickle.dumps((ds, target, options), protocol=pickle.HIGHEST_PROTOCOL), target))
+        return target
+
+    def _raise_errors(self) -> None:
+        if self._errors:
+            first = self._errors[0]
+            raise RuntimeError(f"a history file could not be written: {first}") from first
+
+    def __exit__(
+        self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        helper, thread = self._helper, self._thread
+        if helper is None or thread is None:
+            return
+        if kind is not None:  # stop now: what is not written stays unwritten (or .partial)
+            helper.kill()
+        self._queue.put(None)
+        thread.join()
+        if helper.stdin is not None:
+            with contextlib.suppress(OSError):  # a helper that was killed: nothing to flush to
+                helper.stdin.close()
+        helper.wait()
+        if helper.stdout is not None:
+            helper.stdout.close()
+        self._helper = self._thread = None
+        if kind is None:
+            self._raise_errors()
+
+
+def serve(requests: IO[bytes], replies: IO[bytes]) -> None:
+    """Helper side of :class:`HistoryWriter`: write each ``(dataset, path, options)`` request.
+
+    The file is written as ``path`` + :data:`PARTIAL_SUFFIX` and renamed to ``path`` when complete (a
+    failed one is removed). Each reply is ``("ok", path)`` or ``("error", exception)``, the exception
+    carrying the helper's traceback as a note; returns when ``requests`` ends.
+    """
+    import netCDF4  # noqa: F401  (imported before the first request, as the caller's study starts)
+
+    while True:
+        try:
+            ds, path, options = receive(requests)
+        except EOFError:
+            return
+        partial = path.with_name(path.name + PARTIAL_SUFFIX)
+        try:
+            write_history(ds, partial, **options)
+            os.replace(partial, path)
+            reply: tuple[str, object] = ("ok", str(path))
+        except Exception as exc:
+            with contextlib.suppress(OSError):
+                partial.unlink()
+            exc.add_note(f"in the history-writing helper process:\n{traceback.format_exc()}")
+            try:
+                pickle.loads(pickle.dumps(exc))  # the caller must be able to rebuild it
+            except Exception:
+                exc = RuntimeError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
+            reply = ("error", exc)
+        send(replies, reply)
+
+
 def simulation_provenance(hazard: str, scale: float, *, command: str | None = None) -> Provenance:
     """Provenance of one ``vfcc simulate`` run: the hazard spec, its scale factor and, for
     ``record:FILE``, the record's name and SHA-256."""
@@ -222,3 +366,12 @@ def simulation_provenance(hazard: str, scale: float, *, command: str | None = No
     return Provenance.current(
         command=command, records=records, extra={"hazard": shown, "hazard scale factor [-]": f"{float(scale):g}"}
     )
+
+
+if __name__ == "__main__":  # the helper: requests on stdin, replies on the original stdout (prints go to stderr)
+    # xarray's to_netcdf asks dask for its scheduler and dask imports distributed to look for a client
+    # (≈ 0.5 s of CPU); this process never has one, so that import fails at once instead
+    sys.modules.setdefault("distributed", None)  # type: ignore[arg-type]
+    _replies = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
+    os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
+    serve(sys.stdin.buffer, _replies)

@@ -130,10 +130,11 @@ def _drain(messages: Any, tick: ProgressCallback, pending: Callable[[], bool], t
 
 def _run_threads(
     fn: Callable[[T, ProgressCallback], R], tasks: Sequence[T], order: list[int], n: int, tick: ProgressCallback,
-    need: Sequence[float], budget: float | None,
+    need: Sequence[float], budget: float | None, ready: Callable[[T], bool] | None = None,
 ) -> list[R]:  # fmt: skip
     """The tasks on ``n`` threads in ``order``; a task whose ``need`` [bytes] does not fit beside the running
-    ones within ``budget`` waits for the next that does (and runs alone when none is running)."""
+    ones within ``budget``, or that is not ``ready``, waits for the next that does (and runs when none is
+    running)."""
     import queue as queue_module
     from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 
@@ -146,7 +147,8 @@ def _run_threads(
             while pending or running:
                 used = sum(need[i] for i in running.values())
                 while pending and len(running) < n:
-                    fits = (i for i in pending if not running or budget is None or used + need[i] <= budget)
+                    fits = (i for i in pending if not running or ((budget is None or used + need[i] <= budget)
+                                                                   and (ready is None or ready(tasks[i]))))
                     pick = next(fits, None)
                     if pick is None:
                         break
@@ -175,6 +177,7 @@ def run_tasks(
     executor: Executor = "processes",
     memory: Callable[[T], float] | None = None,
     memory_budget: float | None = None,
+    ready: Callable[[T], bool] | None = None,
 ) -> list[R]:
     """``[fn(task, tick) for task in tasks]``, on ``workers`` threads or processes when more than one.
 
@@ -197,6 +200,10 @@ def run_tasks(
         Threads only: the memory a task holds while it runs [bytes] (an estimate) and the most the
         running tasks may hold together [bytes]; a task that does not fit waits while a smaller one
         runs (a task runs alone when nothing else does). None: no limit.
+    ready:
+        Threads only: False while a task would only wait for a running one (e.g. for an input that task is
+        building); the next ready task in the order starts instead (polled; any task starts when nothing
+        runs). None: every task is ready.
 
     Returns
     -------
@@ -214,7 +221,7 @@ def run_tasks(
     if executor == "threads":
         need = [memory(t) if memory is not None else 0.0 for t in tasks]
         budget = None if memory_budget is None else positive_float("memory_budget", memory_budget, unit="bytes")
-        return _run_threads(fn, tasks, order, n, tick, need, budget)
+        return _run_threads(fn, tasks, order, n, tick, need, budget, ready)
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 

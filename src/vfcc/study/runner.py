@@ -7,12 +7,13 @@ responses of Tables 3–4 and the indices J1, J2 of Table 5, the peak profiles o
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import xarray as xr
@@ -48,6 +49,9 @@ from .pipeline import (
     task_cost,
     task_loading,
 )  # fmt: skip
+
+if TYPE_CHECKING:
+    from vfcc.report.netcdf import HistoryWriter
 
 #: The paper's cases (no LQR under blast).
 STUDY_CASES: tuple[str, ...] = ("UN", "ON", "LQR")
@@ -99,7 +103,10 @@ class StudyConfig:
         Keep decimated time histories (netCDF) in the result.
     history_dir:
         When given (and ``save_histories``), each hazard's histories are written into this folder as
-        soon as it is simulated, by the process that ran it (:func:`write_run_histories`), and the runs
+        soon as it is simulated (:func:`write_run_histories`): by one helper process of
+        :func:`run_study` when the tasks run in its process (threads, or one worker), so that encoding
+        and compressing them holds neither its GIL nor its netCDF lock, else by the worker process that
+        ran it; the runs
         keep only the file names (``HazardRun.history_files``): nothing large comes back or waits for the
         report. None (default): the runs keep their histories in memory (``HazardRun.responses``).
     history_dt, wind_history_dt:
@@ -314,7 +321,8 @@ def _is_base(variant: _Variant, hazard: HazardSpec) -> bool:
 class _StudyTask:
     """A design run (``hazard`` None), one case (``case``) or every case (``case`` None) of a hazard task
     of the pipeline, or one sensitivity re-run (``variant``) of that hazard, with the study's config;
-    ``histories``: (folder, provenance) where the worker writes the hazard's histories itself;
+    ``histories``: (folder, provenance) where the hazard's histories go, ``writer`` the helper process
+    that writes them (None: the worker writes them itself);
     ``loadings``: where the case tasks of one hazard on threads of this process share its loading, with
     ``loading_users`` the number of them (None: the task builds its own)."""
 
@@ -323,6 +331,7 @@ class _StudyTask:
     hazard: HazardTask | None = None
     variant: _Variant | None = None
     histories: tuple[Path, Provenance] | None = None
+    writer: HistoryWriter | None = None
     case: str | None = None
     loadings: _SharedLoadings | None = None
     loading_users: int = 1
@@ -330,12 +339,20 @@ class _StudyTask:
 
 class _SharedLoadings:
     """The loadings of hazard tasks whose cases run as tasks of their own on threads of this process: built
-    once, by the first case task that needs it (the others of that hazard wait for it), and dropped when
-    the last of its ``users`` has taken it (a wind loading of sac20 is ≈ 0.1 GB and ≈ 1 s to build)."""
+    once, by the first case task that needs it, and dropped when the last of its ``users`` has taken it (a
+    wind loading of sac20 is ≈ 0.1 GB and ≈ 1 s to build). Meanwhile the other case tasks of that hazard
+    are not :meth:`ready`: the pool starts other tasks instead of a thread waiting for it (one that takes
+    it while it is built waits)."""
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._entries: dict[int, list[Any]] = {}  # id(task) -> [lock, loading or None, users left]
+
+    def ready(self, task: HazardTask) -> bool:
+        """False while another thread builds the loading of ``task`` (a case task started now would wait)."""
+        with self._lock:
+            entry = self._entries.get(id(task))
+        return entry is None or entry[1] is not None or not entry[0].locked()
 
     def take(self, task: HazardTask, users: int) -> Loading:
         """The loading of ``task`` (:func:`vfcc.study.pipeline.task_loading`), shared by ``users`` takers."""
@@ -459,7 +476,7 @@ def _run_study_task(task: _StudyTask, tick: ProgressCallback) -> Any:
     del loading
     if task.histories is None or not run.responses:
         return run
-    files = write_run_histories(run, *task.histories)  # compressed here, beside the other simulations
+    files = write_run_histories(run, *task.histories, writer=task.writer)
     return replace(run, responses={}, history_files=files)
 
 
@@ -485,9 +502,12 @@ def suite_records(suites: Mapping[str, MotionSuite], root: Path | None) -> list[
     return sorted(seen.values(), key=lambda r: r.name)
 
 
-def write_run_histories(run: HazardRun, folder: Path, provenance: Provenance) -> dict[str, Path]:
+def write_run_histories(
+    run: HazardRun, folder: Path, provenance: Provenance, *, writer: HistoryWriter | None = None
+) -> dict[str, Path]:
     """Write each case's in-memory history of ``run`` as ``folder/<building>_<hazard>_<CASE>.nc`` (CF-1.8,
-    :func:`vfcc.report.netcdf.write_history`) with the run's records and hazard in the provenance."""
+    :func:`vfcc.report.netcdf.write_history`) with the run's records and hazard in the provenance; by
+    ``writer``'s helper process when given (the files are complete when it is closed), else here."""
     from vfcc.report.netcdf import write_history
 
     def used(record: RecordFile) -> bool:
@@ -502,7 +522,8 @@ def write_run_histories(run: HazardRun, folder: Path, provenance: Provenance) ->
     files = {}
     for case, ds in run.responses.items():
         path = Path(folder) / f"{run.building}_{run.hazard}_{case}.nc"
-        files[case] = write_history(ds, path, provenance=prov, attrs={"case": case, "note": run.note})
+        options: dict[str, Any] = {"provenance": prov, "attrs": {"case": case, "note": run.note}}
+        files[case] = writer.submit(ds, path, **options) if writer is not None else write_history(ds, path, **options)
     return files
 
 
@@ -536,6 +557,19 @@ def _prepare_building(
     order = {h: i for i, h in enumerate(cfg.hazards)}
     hazard_list = sorted((t for t in hazard_list if t.hazard.name in order), key=lambda t: order[t.hazard.name])
     return design, connection, hazard_list, suite
+
+
+@contextlib.contextmanager
+def _history_writer(cfg: StudyConfig, workers: int, executor: Executor) -> Iterator[HistoryWriter | None]:
+    """The helper process that writes the histories of ``cfg.history_dir`` when the study's tasks run in
+    this process (threads, or one worker); None when there are none to write or workers write their own."""
+    if cfg.history_dir is None or not cfg.save_histories or (executor != "threads" and workers > 1):
+        yield None
+        return
+    from vfcc.report.netcdf import HistoryWriter
+
+    with HistoryWriter() as writer:
+        yield writer
 
 
 def study_steps(config: StudyConfig) -> int:
@@ -588,36 +622,39 @@ def run_study(
     connections: dict[str, ConnectionParameters] = {}
     suites: dict[str, MotionSuite] = {}
     hazards: list[_StudyTask] = []  # the hazard tasks, in the order of the buildings and cfg.hazards
-    # the buildings' suites (records, spectra, scale factors) and LQR gains, side by side on threads
-    prepared = run_tasks(_prepare_building, [(b, cfg) for b in cfg.buildings], workers=workers,
-                         executor="threads")  # fmt: skip
-    for building, (design, connection, hazard_list, suite) in zip(cfg.buildings, prepared, strict=True):
-        if design is not None:
-            designs[building] = design
-        connections[building] = connection
-        if suite is not None:
-            suites[building] = suite
-        hazards += [_StudyTask(building, cfg, t) for t in hazard_list]
-    history_dir = cfg.history_dir
-    if history_dir is not None and cfg.save_histories:
-        Path(history_dir).mkdir(parents=True, exist_ok=True)
-        prov = provenance or Provenance.current()
-        records = prov.records or tuple(suite_records(suites, cfg.record_dir))
-        hazards = [replace(t, histories=(Path(history_dir), replace(prov, records=records))) for t in hazards]
-    # every case of every hazard is a task of its own (the longest no longer holds up its hazard's others);
-    # on threads its cases share the hazard's loading
-    shared = _SharedLoadings() if workers > 1 and executor == "threads" else None
-    tasks = [replace(t, case=c, loadings=shared, loading_users=len(t.hazard.cases) if shared else 1)
-             for t in hazards if t.hazard is not None for c in t.hazard.cases]  # fmt: skip
-    plans: dict[int, list[_SensitivityRow]] = {}
-    for i, t in enumerate(hazards):  # each re-run is a task of its own (both cores share them)
-        assert t.hazard is not None
-        plans[i] = _sensitivity_plan(t.hazard.hazard, t.hazard.project.case_options) if cfg.sensitivity else []
-        variants = dict.fromkeys(v for row in plans[i] for v in row.runs if not _is_base(v, t.hazard.hazard))
-        tasks += [_StudyTask(t.building, cfg, t.hazard, v) for v in variants]
-    tasks += [_StudyTask(b, cfg) for b in cfg.buildings if cfg.run_design and b not in designs]
-    results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
-                        memory=_memory, memory_budget=STUDY_MEMORY_BUDGET)  # fmt: skip
+    with _history_writer(cfg, workers, executor) as writer:  # started first: it imports beside the set-up
+        # the buildings' suites (records, spectra, scale factors) and LQR gains, side by side on threads
+        prepared = run_tasks(_prepare_building, [(b, cfg) for b in cfg.buildings], workers=workers,
+                             executor="threads")  # fmt: skip
+        for building, (design, connection, hazard_list, suite) in zip(cfg.buildings, prepared, strict=True):
+            if design is not None:
+                designs[building] = design
+            connections[building] = connection
+            if suite is not None:
+                suites[building] = suite
+            hazards += [_StudyTask(building, cfg, t) for t in hazard_list]
+        history_dir = cfg.history_dir
+        if history_dir is not None and cfg.save_histories:
+            Path(history_dir).mkdir(parents=True, exist_ok=True)
+            prov = provenance or Provenance.current()
+            records = prov.records or tuple(suite_records(suites, cfg.record_dir))
+            hazards = [replace(t, histories=(Path(history_dir), replace(prov, records=records)), writer=writer)
+                       for t in hazards]  # fmt: skip
+        # every case of every hazard is a task of its own (the longest no longer holds up its hazard's others);
+        # on threads its cases share the hazard's loading (a case starts once it is built, others meanwhile)
+        shared = _SharedLoadings() if workers > 1 and executor == "threads" else None
+        tasks = [replace(t, case=c, loadings=shared, loading_users=len(t.hazard.cases) if shared else 1)
+                 for t in hazards if t.hazard is not None for c in t.hazard.cases]  # fmt: skip
+        plans: dict[int, list[_SensitivityRow]] = {}
+        for i, t in enumerate(hazards):  # each re-run is a task of its own (both cores share them)
+            assert t.hazard is not None
+            plans[i] = _sensitivity_plan(t.hazard.hazard, t.hazard.project.case_options) if cfg.sensitivity else []
+            variants = dict.fromkeys(v for row in plans[i] for v in row.runs if not _is_base(v, t.hazard.hazard))
+            tasks += [_StudyTask(t.building, cfg, t.hazard, v) for v in variants]
+        tasks += [_StudyTask(b, cfg) for b in cfg.buildings if cfg.run_design and b not in designs]
+        ready = None if shared is None else lambda t: t.hazard is None or t.case is None or shared.ready(t.hazard)
+        results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
+                            memory=_memory, memory_budget=STUDY_MEMORY_BUDGET, ready=ready)  # fmt: skip
     done = list(zip(tasks, results, strict=True))
     runs = {i: _merged_run([r for u, r in done if u.hazard is t.hazard and u.case is not None])
             for i, t in enumerate(hazards)}  # fmt: skip
