@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from vfcc._validation import FloatArray, as_float_array, positive_float
 from vfcc.errors import InvalidInputError, ShapeMismatchError
@@ -106,7 +107,7 @@ class Excitation:
                 return None
             if values.ndim == 1:
                 return np.interp(t_new, t_old, values)
-            return np.stack([np.interp(t_new, t_old, values[:, j]) for j in range(values.shape[1])], axis=1)
+            return interp_columns(t_new, t_old, values)
 
         return Excitation(
             dt=dt,
@@ -139,3 +140,51 @@ class Excitation:
             source=self.source,
             sampling_dt=self.sampling_dt,
         )
+
+
+def interp_columns(x: FloatArray, xp: FloatArray, fp: FloatArray) -> FloatArray:
+    """``np.interp(x, xp, fp[:, j])`` of every column j of ``fp`` (len(xp), m), as one (len(x), m) array.
+
+    The same values bit for bit (the arithmetic of numpy's ``interp``: the interval of each x found once
+    for all columns, then slope · (x − xp_j) + fp_j), without the per-column passes and the stacking copy.
+    ``xp`` (≥ 2 values) must increase; ``x`` is searched in increasing order when it increases.
+    """
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    xp = np.ascontiguousarray(xp, dtype=np.float64)
+    fp = np.ascontiguousarray(fp, dtype=np.float64)
+    if xp.ndim != 1 or fp.ndim != 2 or fp.shape[0] != xp.shape[0] or xp.shape[0] < 2:
+        raise ShapeMismatchError("fp", f"shape {fp.shape} for {xp.shape[0]} abscissae", "(len(xp) >= 2, m)")
+    out = np.empty((x.shape[0], fp.shape[1]))
+    _interp_columns(x, xp, fp, np.searchsorted(xp, x, side="right") - 1, out)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _interp_columns(
+    x: FloatArray, xp: FloatArray, fp: FloatArray, left: np.ndarray, out: FloatArray
+) -> None:  # pragma: no cover - compiled
+    """out[i, :] = the linear interpolation of ``fp`` at x[i]; ``left``[i] = the last j with xp[j] <= x[i]
+    (−1: below xp[0]). numpy's ``interp`` branches: below / at or above the last abscissa the end values,
+    an abscissa hit exactly its value, else slope (fp[j+1] − fp[j]) / (xp[j+1] − xp[j]) times (x − xp[j])
+    plus fp[j], from the other end when that is NaN."""
+    n = xp.shape[0]
+    for i in range(x.shape[0]):
+        j = left[i]
+        xi = x[i]
+        for c in range(fp.shape[1]):
+            if xi != xi:
+                out[i, c] = xi
+            elif j < 0:
+                out[i, c] = fp[0, c]
+            elif j >= n - 1:
+                out[i, c] = fp[n - 1, c]
+            elif xp[j] == xi:
+                out[i, c] = fp[j, c]
+            else:
+                slope = (fp[j + 1, c] - fp[j, c]) / (xp[j + 1] - xp[j])
+                v = slope * (xi - xp[j]) + fp[j, c]
+                if v != v:
+                    v = slope * (xi - xp[j + 1]) + fp[j + 1, c]
+                    if v != v and fp[j, c] == fp[j + 1, c]:
+                        v = fp[j, c]
+                out[i, c] = v
