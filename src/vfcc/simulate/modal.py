@@ -17,6 +17,7 @@ import scipy.linalg
 from numba import njit
 
 from vfcc._validation import FloatArray
+from vfcc.errors import InvalidInputError
 
 from ._kernels import run_parallel
 from .discretize import DiscreteModel
@@ -142,6 +143,31 @@ def _modal_core(
     the outputs are floor displacements and ``drift[k, i] = (out[k, i] − out[k, i−1]) / heights[i]``
     (out[k, −1] = 0) is formed in the same pass.
     """
+    none = np.empty((0, 0))
+    return _modal_pass(
+        pair_coef, single_coef, p0t, p1t, inputs, w0, wbuf, c_t, out, heights, drift, np.empty((w0.shape[0], 0)), none
+    )  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def _modal_pass(
+    pair_coef: FloatArray,
+    single_coef: FloatArray,
+    p0t: FloatArray,
+    p1t: FloatArray,
+    inputs: FloatArray,
+    w0: FloatArray,
+    wbuf: FloatArray,
+    c_t: FloatArray,
+    out: FloatArray,
+    heights: FloatArray,
+    drift: FloatArray,
+    c2_t: FloatArray,
+    out2: FloatArray,
+) -> float:  # pragma: no cover - compiled
+    """:func:`_modal_core` with a second group of outputs: when ``out2`` (nt, r2) has rows, each block is
+    also multiplied into ``out2[k0:k1] = w @ c2_t`` (``c2_t`` (N, r2)), a product of its own (so that its
+    values are those of the same product in :func:`_modal_kept_core`, bit for bit)."""
     nt = inputs.shape[0]
     block = wbuf.shape[0] - 1
     coef = np.ascontiguousarray(pair_coef.T)
@@ -155,6 +181,8 @@ def _modal_core(
             np.dot(wbuf[1 : k1 - k0 + 1], c_t, out[k0:k1])
             if drift.shape[0] > 0:
                 drift_rows(out, heights, k0, k1, drift)
+        if out2.shape[0] > 0:
+            np.dot(wbuf[1 : k1 - k0 + 1], c2_t, out2[k0:k1])
         wbuf[block] = wbuf[k1 - k0]
     return np.sum(wbuf[block])
 
@@ -207,6 +235,8 @@ def _modal_kept_core(
     c_y: FloatArray,
     loads: FloatArray,
     d_y: FloatArray,
+    c_z: FloatArray,
+    z_every: bool,
     keep: int,
     kept_x: FloatArray,
     kept_drift: FloatArray,
@@ -218,10 +248,13 @@ def _modal_kept_core(
     of the outputs, and their peaks over EVERY step. Returns the sum of the last w (non-finite if any w is).
 
     Per block of L = ``wbuf.shape[0]`` − 1 steps: the floor displacements x = w @ ``c_x`` (N, n) and their
-    drift ratios (story ``heights`` (n,) [m], :func:`drift_rows`), the other outputs y = w @ ``c_y``
-    (N, r), plus ``loads`` (nt, a) @ ``d_y`` (a, r_d) added to the first r_d columns of y (a = 0: none).
-    ``peak_drift`` (n,) and ``peak_y`` (r,) get max |·| over every step (a NaN propagates); the rows of
-    steps k = 0, keep, 2 keep… go to row k / keep of ``kept_x`` (n_kept, n), ``kept_drift``, ``kept_y``.
+    drift ratios (story ``heights`` (n,) [m], :func:`drift_rows`), the outputs y = w @ ``c_y`` (N, r),
+    plus ``loads`` (nt, a) @ ``d_y`` (a, r_d) added to their first r_d <= r columns (a = 0: none), and
+    z = w @ ``c_z`` (N, r_z), a product of its own (:func:`_modal_pass`'s ``out2``), which is skipped in
+    the blocks without a kept step unless ``z_every`` (z then has peaks). ``peak_drift`` (n,) and
+    ``peak_y`` (r, or r + r_z with ``z_every``) get max |·| over every step (a NaN propagates); the rows
+    of steps k = 0, keep, 2 keep… go to row k / keep of ``kept_x`` (n_kept, n), ``kept_drift`` and
+    ``kept_y`` (n_kept, r + r_z: y, then z).
     """
     nt = inputs.shape[0]
     block = wbuf.shape[0] - 1
@@ -230,8 +263,11 @@ def _modal_kept_core(
     q1 = np.zeros_like(q0)
     x = np.empty((block, c_x.shape[1]))
     drift = np.empty_like(x)
-    y = np.empty((block, c_y.shape[1]))
+    r = c_y.shape[1]
+    y = np.empty((block, r))
     du = np.empty((block, d_y.shape[1]))
+    r_z = c_z.shape[1]
+    z = np.empty((block, r_z))
     peak_drift[:] = 0.0
     peak_y[:] = 0.0
     wbuf[block] = w0
@@ -241,18 +277,25 @@ def _modal_kept_core(
         _step_block(coef, single_coef, p0t, p1t, inputs, w0, wbuf, q0, q1, k0, k1)
         np.dot(wbuf[1 : nb + 1], c_x, x[:nb])
         drift_rows(x, heights, 0, nb, drift)
-        np.dot(wbuf[1 : nb + 1], c_y, y[:nb])
+        if r > 0:
+            np.dot(wbuf[1 : nb + 1], c_y, y[:nb])
         if loads.shape[1] > 0:
             np.dot(loads[k0:k1], d_y, du[:nb])
             for ll in range(nb):
                 for i in range(du.shape[1]):
                     y[ll, i] += du[ll, i]
+        first = k0 + (-k0) % keep  # the first kept step of the block (>= k1: none)
+        if r_z > 0 and (z_every or first < k1):
+            np.dot(wbuf[1 : nb + 1], c_z, z[:nb])
+            if z_every:
+                _running_peaks(z, nb, peak_y[r:])
         _running_peaks(drift, nb, peak_drift)
-        _running_peaks(y, nb, peak_y)
-        for k in range(k0 + (-k0) % keep, k1, keep):
+        _running_peaks(y, nb, peak_y[:r])
+        for k in range(first, k1, keep):
             kept_x[k // keep] = x[k - k0]
             kept_drift[k // keep] = drift[k - k0]
-            kept_y[k // keep] = y[k - k0]
+            kept_y[k // keep, :r] = y[k - k0]
+            kept_y[k // keep, r:] = z[k - k0]
         wbuf[block] = wbuf[nb]
     return np.sum(wbuf[block])
 
@@ -386,9 +429,19 @@ class ModalRun:
 
         The steps are recomputed block by block (:data:`OUTPUT_BLOCK`); only the outputs are stored.
         """
-        c_t = np.ascontiguousarray((c_map @ self.form.T[:, self.order]).T)
+        out, _, totals, drift = self.two_outputs(c_map, np.zeros((0, c_map.shape[1])), records, heights)
+        return out, totals, drift
+
+    def two_outputs(
+        self, c_map: FloatArray, second: FloatArray, records: Sequence[int], heights: FloatArray | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None]:
+        """:meth:`outputs` of ``c_map`` and of ``second`` (r2 × N), a product of its own in the same pass:
+        (y, y2 (len(records), nt, r2), totals, drift)."""
+        t = self.form.T[:, self.order]
+        c_t, c2_t = np.ascontiguousarray((c_map @ t).T), np.ascontiguousarray((second @ t).T)
         nt = self.shape[1]
         out = np.empty((len(records), nt, c_t.shape[1]))
+        out2 = np.empty((len(records), nt if second.shape[0] else 0, second.shape[0]))
         drift = None if heights is None else np.empty_like(out)
         h = np.empty(0) if heights is None else np.ascontiguousarray(heights, dtype=float)
         totals = np.empty(len(records))
@@ -398,13 +451,13 @@ class ModalRun:
             wbuf = np.empty((min(OUTPUT_BLOCK, nt) + 1, c_t.shape[0]))
             for i in range(i0, i1):
                 b = records[i]
-                totals[i] = _modal_core(
+                totals[i] = _modal_pass(
                     f.pair_coef, f.single_coef, self.p0t[b], self.p1t[b], self.loads[b], self.w0[b], wbuf,
-                    c_t, out[i], h, np.empty((0, 0)) if drift is None else drift[i],
+                    c_t, out[i], h, np.empty((0, 0)) if drift is None else drift[i], c2_t, out2[i],
                 )  # fmt: skip
 
         run_parallel(run, len(records))
-        return out, totals, drift
+        return out, out2, totals, drift
 
     def kept_outputs(
         self,
@@ -414,17 +467,29 @@ class ModalRun:
         loads: FloatArray | None,
         d_y: FloatArray | None,
         keep: int,
+        split: int | None = None,
+        rest_peaks: bool = True,
     ) -> KeptOutputs:
         """The outputs of every record at the steps 0, ``keep``, 2 ``keep``… and their peaks over every step,
         from one pass (in threads over the records; nothing of full length is stored).
 
         ``c_x`` (n × N, on the physical state) gives the floor displacements, whose drift ratios with story
         ``heights`` (n,) [m] come from the same pass; ``c_y`` (r × N) the other outputs, plus ``loads``
-        (B, nt, a) @ ``d_y``ᵀ (``d_y`` (r_d × a)) on their first r_d rows (None: no load term).
+        (B, nt, a) @ ``d_y``ᵀ (``d_y`` (r_d × a)) on their first r_d rows (None: no load term). The first
+        ``split`` rows of ``c_y`` (default all; at least r_d) are one product, the others a second one
+        (as :meth:`outputs` with ``second``, bit for bit), evaluated at every step only with
+        ``rest_peaks`` (else in the blocks with a kept step): ``other_peak`` is (B, r) with, else
+        (B, split).
         """
         t = self.form.T[:, self.order]
+        r_split = c_y.shape[0] if split is None else split
+        r_d = 0 if loads is None or d_y is None else d_y.shape[0]
+        if not r_d <= r_split <= c_y.shape[0]:
+            raise InvalidInputError("split", split, f"{r_d} … {c_y.shape[0]} (the load term's rows … all outputs)")
         cx_t = np.ascontiguousarray((c_x @ t).T)
-        cy_t = np.ascontiguousarray((c_y @ t).T)
+        cy_t = np.ascontiguousarray((c_y[:r_split] @ t).T)
+        cz_t = np.ascontiguousarray((c_y[r_split:] @ t).T)
+        n_peaks = c_y.shape[0] if rest_peaks else r_split
         n_rec, nt = self.shape
         n_kept = (nt - 1) // keep + 1
         h = np.ascontiguousarray(heights, dtype=float)
@@ -433,9 +498,9 @@ class ModalRun:
         r = KeptOutputs(
             floor=np.empty((n_rec, n_kept, cx_t.shape[1])),
             drift=np.empty((n_rec, n_kept, cx_t.shape[1])),
-            other=np.empty((n_rec, n_kept, cy_t.shape[1])),
+            other=np.empty((n_rec, n_kept, c_y.shape[0])),
             drift_peak=np.empty((n_rec, cx_t.shape[1])),
-            other_peak=np.empty((n_rec, cy_t.shape[1])),
+            other_peak=np.empty((n_rec, n_peaks)),
             totals=np.empty(n_rec),
         )
         f = self.form
@@ -445,8 +510,8 @@ class ModalRun:
             for b in range(b0, b1):
                 r.totals[b] = _modal_kept_core(
                     f.pair_coef, f.single_coef, self.p0t[b], self.p1t[b], self.loads[b], self.w0[b], wbuf,
-                    cx_t, h, cy_t, u[b], du_t, keep, r.floor[b], r.drift[b], r.other[b], r.drift_peak[b],
-                    r.other_peak[b],
+                    cx_t, h, cy_t, u[b], du_t, cz_t, rest_peaks, keep, r.floor[b], r.drift[b], r.other[b],
+                    r.drift_peak[b], r.other_peak[b],
                 )  # fmt: skip
 
         run_parallel(run, n_rec)

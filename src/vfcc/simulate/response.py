@@ -262,31 +262,39 @@ def _floor_accelerations(
 class ModalOutputs:
     """The histories y = C X (+ D u) of one modal run that are computed when read (name → maps).
 
-    The first whole read of any of them computes all of them in one pass over the steps (one product
-    with the stacked maps); a partial read computes only the records and columns it reads.
+    The first whole read of any of them computes all of them in one pass over the steps: the maps of the
+    first ``split`` names stacked into one product, the others into a second one (default: all in one);
+    a partial read computes only the records and columns it reads.
     """
 
     def __init__(
-        self, run: ModalRun, maps: Mapping[str, tuple[FloatArray, FloatArray | None, FloatArray | None]]
+        self,
+        run: ModalRun,
+        maps: Mapping[str, tuple[FloatArray, FloatArray | None, FloatArray | None]],
+        split: int | None = None,
     ) -> None:
         self.run = run
         self.maps = {name: (np.ascontiguousarray(c), u, d) for name, (c, u, d) in maps.items()}
+        self.split = len(self.maps) if split is None else split
         self._whole: dict[str, np.ndarray] | None = None
 
     def whole(self, name: str) -> np.ndarray:
         """The whole (B, nt, r) history ``name``."""
         if self._whole is None:
             names = list(self.maps)
-            stacked = np.vstack([self.maps[k][0] for k in names])
-            y, _, _ = self.run.outputs(stacked, range(self.run.shape[0]))
-            bounds = np.cumsum([0] + [self.maps[k][0].shape[0] for k in names])
+            groups = (names[: self.split], names[self.split :])
+            first, second = (np.vstack([self.maps[k][0] for k in g] or [np.zeros((0, self.run.w0.shape[1]))])
+                             for g in groups)  # fmt: skip
+            ys = self.run.two_outputs(first, second, range(self.run.shape[0]))[:2]
             self._whole = {}
-            for k, lo, hi in zip(names, bounds[:-1], bounds[1:], strict=True):
-                values = y[:, :, lo:hi]  # views of one array, as the physical path's are of the states
-                _, u, d = self.maps[k]
-                if u is not None and d is not None:
-                    values += np.matmul(u, d.T)
-                self._whole[k] = values
+            for group, y in zip(groups, ys, strict=True):
+                bounds = np.cumsum([0] + [self.maps[k][0].shape[0] for k in group])
+                for k, lo, hi in zip(group, bounds[:-1], bounds[1:], strict=True):
+                    values = y[:, :, lo:hi]  # views of one array, as the physical path's are of the states
+                    _, u, d = self.maps[k]
+                    if u is not None and d is not None:
+                        values += np.matmul(u, d.T)
+                    self._whole[k] = values
         return self._whole[name]
 
     def part(self, name: str, records: np.ndarray, columns: np.ndarray) -> np.ndarray:
@@ -427,6 +435,7 @@ def modal_response_dataset(
             "cladding_displacement": (eye[n:n3], None, None),
             "cladding_velocity": (eye[n3 + n :], None, None),
         },
+        split=2,  # the products of modal_kept_dataset: [accelerations, cladding displacements], velocities
     )
     histories: dict[str, Any] = {"floor_displacement": x_s, "drift_ratio": drift}
     histories.update({name: _lazy(ModalHistory(later, name)) for name in later.maps})
@@ -466,14 +475,18 @@ def modal_kept_dataset(
     d_acc, acting = _acting_loads(maps, columns)
     u, d_u = (_load_columns(loads, acting), d_acc[:, acting]) if acting.size else (None, None)
     c_y = np.vstack([maps.accel, eye[n:n3], eye[n3 + n :]])  # the accelerations first: the load term's rows
-    out = run.kept_outputs(eye[:n], model.building.story_heights, c_y, u, d_u, keep)
+    bounds = {"floor_acceleration": (0, n), "cladding_displacement": (n, n3), "cladding_velocity": (n3, n3 + 2 * n)}
+    # two products, as modal_response_dataset's: the velocities only in the blocks with a kept step unless
+    # their peaks are asked for
+    rest_peaks = "cladding_velocity" in peaks
+    out = run.kept_outputs(eye[:n], model.building.story_heights, c_y, u, d_u, keep, n3, rest_peaks)
+    every = n3 + (2 * n if rest_peaks else 0)
     if not np.isfinite(np.sum(out.totals)):
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
-    bounds = {"floor_acceleration": (0, n), "cladding_displacement": (n, n3), "cladding_velocity": (n3, n3 + 2 * n)}
     histories: dict[str, Any] = {"floor_displacement": out.floor, "drift_ratio": out.drift}
     histories.update({name: out.other[:, :, lo:hi] for name, (lo, hi) in bounds.items()})
     peak_of = {"drift_ratio": out.drift_peak}
-    peak_of.update({name: out.other_peak[:, lo:hi] for name, (lo, hi) in bounds.items()})
+    peak_of.update({name: out.other_peak[:, lo:hi] for name, (lo, hi) in bounds.items() if hi <= every})
     where = np.flatnonzero(columns == 0)
     a_g = loads[:, ::keep, where[0]] if where.size else np.zeros((n_rec, out.floor.shape[1]))
     variables = {peak_name(name): (("record", dim), peak_of[name]) for name, dim in peaks.items() if name in peak_of}
