@@ -40,3 +40,17 @@ def test_resampled_floor_and_node_loads_equal_np_interp() -> None:
 def test_interp_columns_rejects_mismatched_shapes() -> None:
     with pytest.raises(ShapeMismatchError, match="fp"):
         interp_columns(np.zeros(3), np.arange(4.0), np.zeros((5, 2)))
+
+
+def test_nonzero_columns_equals_the_elementwise_test() -> None:
+    from vfcc.simulate.loads import nonzero_columns
+
+    values = np.zeros((50, 6))
+    values[0, 1] = 2.0
+    values[49, 3] = -1e-300
+    values[7, 4] = np.nan
+    values[3:, 5] = 1.0
+    np.testing.assert_array_equal(nonzero_columns(values), np.any(values != 0.0, axis=0))
+    np.testing.assert_array_equal(nonzero_columns(np.zeros((0, 2))), [False, False])
+    with pytest.raises(ShapeMismatchError, match="values"):
+        nonzero_columns(np.zeros(3))

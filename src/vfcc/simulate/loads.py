@@ -188,3 +188,28 @@ def _interp_columns(
                     if v != v and fp[j, c] == fp[j + 1, c]:
                         v = fp[j, c]
                 out[i, c] = v
+
+
+def nonzero_columns(values: FloatArray) -> np.ndarray:
+    """Whether each column of ``values`` (nt, m) has a sample that is not 0 (NaN counts as not 0): the
+    value of ``np.any(values != 0.0, axis=0)``, from a scan of each column that stops at its first such
+    sample (a wind or blast load's first samples), without the (nt, m) temporary."""
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.ndim != 2:
+        raise ShapeMismatchError("values", f"shape {arr.shape}", "a (time, column) array")
+    found = np.zeros(arr.shape[1], dtype=np.bool_)
+    _nonzero_columns(arr, found)
+    return found
+
+
+@njit(cache=True, nogil=True)
+def _nonzero_columns(values: FloatArray, found: np.ndarray) -> None:  # pragma: no cover - compiled
+    """found[j] = any(values[:, j] != 0), row by row until every column has one."""
+    left = values.shape[1]
+    for i in range(values.shape[0]):
+        if left == 0:
+            return
+        for j in range(values.shape[1]):
+            if not found[j] and values[i, j] != 0.0:
+                found[j] = True
+                left -= 1

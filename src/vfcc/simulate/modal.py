@@ -21,6 +21,7 @@ from vfcc.errors import InvalidInputError
 
 from ._kernels import run_parallel
 from .discretize import DiscreteModel
+from .loads import nonzero_columns
 
 #: Largest accepted condition number of the modal transformation.
 MAX_CONDITION = 1e8
@@ -547,7 +548,7 @@ def modal_run(
     t_inv = form.T_inv[order]
     p0t, p1t, loads = [], [], []
     for b in range(inputs.shape[0]):
-        nonzero = np.any(inputs[b] != 0.0, axis=0)  # a record's own zero columns cost nothing
+        nonzero = nonzero_columns(inputs[b])  # a record's own zero columns cost nothing
         active = slice(None) if nonzero.all() else np.flatnonzero(nonzero)
         p0t.append(np.ascontiguousarray((t_inv @ discrete.G0[:, cols[active]]).T))
         p1t.append(np.ascontiguousarray((t_inv @ discrete.G1[:, cols[active]]).T))

@@ -27,7 +27,7 @@ from vfcc.metrics import peak_name, time_peaks
 from vfcc.structure.model import StateSpace, StructureModel
 
 from ._kernels import run_parallel
-from .loads import Excitation
+from .loads import Excitation, nonzero_columns
 from .modal import ModalRun, drift_rows
 
 #: Units of the Dataset variables.
@@ -123,13 +123,18 @@ def batch_loads(
     model: StructureModel, excitations: Sequence[Excitation], duration: float | None
 ) -> tuple[float, np.ndarray, FloatArray]:
     """dt [s], the columns of u = [a_g, p_w, p_b] that are not zero throughout the batch (m,), and
-    their samples (B, nt, m): the nonzero part of :func:`_batch_inputs`, without the zero columns."""
+    their samples (B, nt, m): the nonzero part of :func:`_batch_inputs`, without the zero columns.
+
+    A batch of one excitation whose only load is floor or node loads, all of them nonzero, gets a view of
+    them (no copy: 48 MB for 600 s of sac20's wind at 2 ms); the callers only read the loads."""
     dt, nt = _batch_steps(model, excitations, duration)
     per_record = [_load_blocks(model, exc) for exc in excitations]
-    nonzero = [
-        c0 + np.flatnonzero(np.any(values[:nt] != 0.0, axis=0)) for blocks in per_record for c0, values in blocks
-    ]
+    nonzero = [c0 + np.flatnonzero(nonzero_columns(values[:nt])) for blocks in per_record for c0, values in blocks]
     columns = np.unique(np.concatenate(nonzero)).astype(np.int64) if nonzero else np.zeros(0, dtype=np.int64)
+    if len(per_record) == 1 and len(per_record[0]) == 1 and per_record[0][0][0] > 0:  # one wind or blast load
+        c0, values = per_record[0][0]
+        if values.shape[0] >= nt and np.array_equal(columns, c0 + np.arange(values.shape[1])):  # all of it
+            return dt, columns, np.ascontiguousarray(values[None, :nt])
     loads = np.zeros((len(excitations), nt, columns.size))
     for b, blocks in enumerate(per_record):
         for c0, values in blocks:
