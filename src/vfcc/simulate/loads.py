@@ -142,7 +142,7 @@ class Excitation:
         )
 
 
-def interp_columns(x: FloatArray, xp: FloatArray, fp: FloatArray) -> FloatArray:
+def interp_columns(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> FloatArray:
     """``np.interp(x, xp, fp[:, j])`` of every column j of ``fp`` (len(xp), m), as one (len(x), m) array.
 
     The same values bit for bit (the arithmetic of numpy's ``interp``: the interval of each x found once
@@ -190,7 +190,7 @@ def _interp_columns(
                 out[i, c] = v
 
 
-def nonzero_columns(values: FloatArray) -> np.ndarray:
+def nonzero_columns(values: np.ndarray) -> np.ndarray:
     """Whether each column of ``values`` (nt, m) has a sample that is not 0 (NaN counts as not 0): the
     value of ``np.any(values != 0.0, axis=0)``, from a scan of each column that stops at its first such
     sample (a wind or blast load's first samples), without the (nt, m) temporary."""
