@@ -18,6 +18,10 @@ records folder is absent), each timed in wall time (``perf_counter``) and CPU ti
   sampling) with the peaks over every step, and reading its peaks and profiles as the study does
   (``metrics.peak_and_profile_values``); ``wind 600 s + peaks`` is the full-step run with that same
   read (which computes the lazy histories). A tree whose linear runs refuse ``keep_every`` skips it;
+- ``study UN wind re-run``: one of the study's sensitivity re-runs, as ``vfcc reproduce`` runs it
+  (``study.runner._run_variant``): the wind loading of sac20 (``hazard_loading``, the Cholesky factors
+  memoised as in the study) and ``run_case_batch(..., keep_every=PEAK_RUN_KEEP_EVERY)`` of the UN case
+  with its peaks and profiles (goal ≤ 0.5 s of CPU); timed on every third repeat;
 - ``lqr``: the whole ``simulate`` call of ``paper_case("sac20", "lqr")`` under the record × 1.64, with and
   without the energy histories, and ``lqr loop``: the compiled loop alone
   (:func:`vfcc.simulate._nonlinear.simulate_devices_compiled`, one thread, same inputs); the overhead is
@@ -48,10 +52,10 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 HISTORIES = ("floor_displacement", "drift_ratio", "floor_acceleration", "cladding_displacement", "cladding_velocity")
 DT, DURATION, SCALE = 0.005, 60.0, 1.64
-CASES = ("linear", "linear + read all", "wind 600 s", "wind 600 s + peaks", "wind 600 s keep_every=50", "lqr",
-         "lqr energy=False", "lqr loop")
+CASES = ("linear", "linear + read all", "wind 600 s", "wind 600 s + peaks", "wind 600 s keep_every=50",
+         "study UN wind re-run", "lqr", "lqr energy=False", "lqr loop")
 WIND_KEEP = 50
-LONG = ("wind 600 s", "wind 600 s + peaks", "wind 600 s keep_every=50")
+LONG = ("wind 600 s", "wind 600 s + peaks", "wind 600 s keep_every=50", "study UN wind re-run")
 
 
 def _worker(repeat: int) -> dict[str, list[float]]:
@@ -81,6 +85,7 @@ def _worker(repeat: int) -> dict[str, list[float]]:
     loop_args = (lqr.model, disc, inputs, x0, lqr.devices, lqr.controller)
 
     wind, wind_x0 = _study_wind(linear)
+    rerun = _study_rerun()
 
     def read_all() -> None:
         ds = simulate(linear, exc)
@@ -95,6 +100,7 @@ def _worker(repeat: int) -> dict[str, list[float]]:
         "lqr loop": lambda: simulate_devices_compiled(*loop_args, threads=1),
         "wind 600 s": lambda: simulate(linear, wind, initial_state=wind_x0),
         "wind 600 s + peaks": lambda: peak_and_profile_values(simulate(linear, wind, initial_state=wind_x0)),
+        "study UN wind re-run": rerun,
         "wind 600 s keep_every=50": lambda: peak_and_profile_values(
             simulate(linear, wind, initial_state=wind_x0, keep_every=WIND_KEEP)
         ),
@@ -129,6 +135,29 @@ def _study_wind(model: Any) -> tuple[Any, Any]:
         dt=cfg.wind_dt, seed=cfg.wind_seed, field_dt=cfg.wind_field_dt,
     )  # fmt: skip
     return wind, static_wind_state(model, mean)
+
+
+def _study_rerun() -> Callable[[], Any]:
+    """One sensitivity re-run of the study (``study.runner._run_variant``'s calls): sac20's wind loading
+    (``StudyConfig`` defaults) and the UN case's ``run_case_batch`` with its peaks, keeping every
+    ``PEAK_RUN_KEEP_EVERY``-th step."""
+    from vfcc.control.cases import CaseBuilder
+    from vfcc.hazards.excitations import WindHazard, hazard_loading
+    from vfcc.structure import get_preset
+    from vfcc.study.case_runner import PEAK_RUN_KEEP_EVERY, run_case_batch
+    from vfcc.study.runner import StudyConfig
+
+    cfg = StudyConfig()
+    builder = CaseBuilder("sac20")
+    hazard = WindHazard(site=cfg.wind_site, drag_coefficient=get_preset("sac20").paper.drag_coefficient,
+                        duration=cfg.wind_duration, seed=cfg.wind_seed, field_dt=cfg.wind_field_dt)  # fmt: skip
+
+    def run() -> Any:
+        loading = hazard_loading(hazard, builder.vfcc_model, dt=cfg.wind_dt)
+        (result,) = run_case_batch(builder.setup("un"), [loading], keep_every=PEAK_RUN_KEEP_EVERY)
+        return result.peaks
+
+    return run
 
 
 def _memory_worker(keep: int) -> dict[str, Any]:
