@@ -165,29 +165,33 @@ def _interp_columns(
 ) -> None:  # pragma: no cover - compiled
     """out[i, :] = the linear interpolation of ``fp`` at x[i]; ``left``[i] = the last j with xp[j] <= x[i]
     (−1: below xp[0]). numpy's ``interp`` branches: below / at or above the last abscissa the end values,
-    an abscissa hit exactly its value, else slope (fp[j+1] − fp[j]) / (xp[j+1] − xp[j]) times (x − xp[j])
-    plus fp[j], from the other end when that is NaN."""
-    n = xp.shape[0]
+    an abscissa hit exactly its value, else slope (fp[j+1] − fp[j]) / (xp[j+1] − xp[j]) (computed once
+    per interval, as numpy does when there are fewer abscissae than points) times (x − xp[j]) plus fp[j],
+    from the other end when that is NaN."""
+    n, m = fp.shape
+    slopes = np.empty((n - 1, m))
+    for j in range(n - 1):
+        for c in range(m):
+            slopes[j, c] = (fp[j + 1, c] - fp[j, c]) / (xp[j + 1] - xp[j])
     for i in range(x.shape[0]):
         j = left[i]
         xi = x[i]
-        for c in range(fp.shape[1]):
-            if xi != xi:
-                out[i, c] = xi
-            elif j < 0:
-                out[i, c] = fp[0, c]
-            elif j >= n - 1:
-                out[i, c] = fp[n - 1, c]
-            elif xp[j] == xi:
-                out[i, c] = fp[j, c]
-            else:
-                slope = (fp[j + 1, c] - fp[j, c]) / (xp[j + 1] - xp[j])
-                v = slope * (xi - xp[j]) + fp[j, c]
-                if v != v:
-                    v = slope * (xi - xp[j + 1]) + fp[j + 1, c]
-                    if v != v and fp[j, c] == fp[j + 1, c]:
-                        v = fp[j, c]
-                out[i, c] = v
+        if xi != xi:
+            out[i] = xi
+        elif j < 0:
+            out[i] = fp[0]
+        elif j >= n - 1:
+            out[i] = fp[n - 1]
+        elif xp[j] == xi:
+            out[i] = fp[j]
+        else:
+            dx = xi - xp[j]
+            for c in range(m):
+                out[i, c] = slopes[j, c] * dx + fp[j, c]
+            for c in range(m):
+                if out[i, c] != out[i, c]:
+                    v = slopes[j, c] * (xi - xp[j + 1]) + fp[j + 1, c]
+                    out[i, c] = fp[j, c] if v != v and fp[j, c] == fp[j + 1, c] else v
 
 
 def nonzero_columns(values: np.ndarray) -> np.ndarray:
