@@ -51,6 +51,7 @@ def _build(result: Path, records: str) -> None:
     record_dir = None if records == "none" or not Path(records).is_dir() else Path(records)
     res = run_study(StudyConfig(record_dir=record_dir, **QUICK_STUDY), workers=2)  # type: ignore[arg-type]
     result.write_bytes(pickle.dumps(res, protocol=pickle.HIGHEST_PROTOCOL))
+    print(json.dumps({"built": str(result)}))  # (the parent reads the last line)
 
 
 def _report(result: Path, out: Path, processes: int | None) -> None:

@@ -142,3 +142,24 @@ def test_a_killed_helper_is_a_clear_error() -> None:
         with pytest.raises(RuntimeError, match="helper process drawing figure 'figure_y' stopped"):
             list(renderer.results())
     assert not _helpers_alive()
+
+
+def test_cached_font_metrics_lay_out_text_as_matplotlib_does() -> None:
+    """The renderer's cached line metrics give matplotlib's own text layout (its renderer has no such cache)."""
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.text import Text
+
+    from vfcc.report.render import CachingRendererAgg
+
+    fig = Figure(figsize=(3, 2), dpi=300)
+    texts = [Text(0.1, 0.2, "one line", fontsize=7), Text(0, 0, "two\nlines", fontsize=11, linespacing=1.6),
+             Text(0, 0, r"$\Delta_{max}$ [%]", fontsize=9, fontfamily="serif"),
+             Text(0, 0, "bold\nthree\nlines", fontweight="bold", fontsize=13, rotation=30)]  # fmt: skip
+    plain, cached = RendererAgg(900, 600, 300), CachingRendererAgg(900, 600, 300)
+    for text in texts:
+        text.set_figure(fig)
+        assert repr(text._get_layout(cached)) == repr(text._get_layout(plain))
+        assert repr(text._get_layout(cached)) == repr(text._get_layout(plain))  # from the cache
+    assert cached._height_metrics  # the hook was used
+    cached.resize(300, 200, 300)
+    assert cached.get_canvas_width_height() == (300, 200) and cached._height_metrics

@@ -28,8 +28,9 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties, fontManager, get_font
 
 from vfcc.errors import InvalidInputError
 
@@ -40,13 +41,83 @@ FIGURE_PROCESSES = 2
 MAX_FIGURE_PROCESSES = 8
 
 
+#: zlib level of the PNG files (PIL's default is 6): the same pixels, ≈ 17 % less encoding CPU for
+#: ≈ 1 % larger files (ASSUMED trade-off; level 3 saves ≈ 5 % more CPU for 18 % larger files; measured
+#: on the study's 7 figures at 300 dpi, ``benchmarks/README.md``, "Figures").
+#: ``pil_kwargs={"compress_level": ...}`` overrides it.
+PNG_COMPRESS_LEVEL = 4
+
+
+class CachingRendererAgg(RendererAgg):
+    """The Agg renderer, remembering each font's line height metrics and resized in place.
+
+    Matplotlib lays out every text by reading its font's OS/2 (or hhea) and head tables (≈ 0.15 ms a
+    text, several thousand layouts per report figure); this renderer computes them once per font
+    properties, by matplotlib's own formula, through the renderer hook ``_get_font_height_metrics``
+    that matplotlib calls when a renderer has it (3.11 does; a version that does not changes nothing).
+    :meth:`resize` keeps the object, so matplotlib's own text-size cache (one per renderer object)
+    serves the second draw of ``savefig(bbox_inches="tight")`` as well.
+    """
+
+    def __init__(self, width: float, height: float, dpi: float) -> None:
+        super().__init__(width, height, dpi)
+        self._height_metrics: dict[tuple[object, float], tuple[float | None, float | None, float | None]] = {}
+
+    def resize(self, width: float, height: float, dpi: float) -> None:
+        """A new, cleared canvas of ``width`` × ``height`` pixels at ``dpi``; the caches stay."""
+        cache = self._height_metrics
+        self.__init__(width, height, dpi)  # type: ignore[misc]
+        self._height_metrics = cache
+
+    def _get_font_height_metrics(self, prop: FontProperties) -> tuple[float | None, float | None, float | None]:
+        """``(ascent, descent, line gap)`` [px] of the font of ``prop`` at this renderer's dpi.
+
+        The computation of ``matplotlib.text.Text._get_layout`` (the font's typographic metrics
+        scaled by size and dpi), cached; ``(None, None, None)``: the font has no such tables and
+        matplotlib measures a sample text instead, as it would without this hook.
+        """
+        key = (prop.copy(), self.dpi)
+        if key not in self._height_metrics:
+            self._height_metrics[key] = _font_height_metrics(prop, self.dpi)
+        return self._height_metrics[key]
+
+
+def _font_height_metrics(prop: FontProperties, dpi: float) -> tuple[float | None, float | None, float | None]:
+    """matplotlib's line metrics of ``prop``'s font [px]: ascent, descent, line gap (see the caller)."""
+    font = get_font(fontManager._find_fonts_by_props(prop))
+    get_table: Any = font.get_sfnt_table  # (typed per table name in matplotlib's stubs)
+    for table_name, gap_key, ascent_key, descent_key in (("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"),
+                                                         ("hhea", "lineGap", "ascent", "descent")):  # fmt: skip
+        table = get_table(table_name)
+        if table is None:
+            continue
+        scale = 1 / get_table("head")["unitsPerEm"] * prop.get_size_in_points() * dpi / 72
+        return table[ascent_key] * scale, -table[descent_key] * scale, table[gap_key] * scale
+    return None, None, None
+
+
 class OpaqueAggCanvas(FigureCanvasAgg):
     """The Agg canvas, except that a PNG whose pixels are all opaque is written as RGB (no alpha channel).
 
     The pixels are the same; matplotlib's own PNG is always RGBA, and dropping the constant alpha makes
     the file ≈ 10 % smaller and its encoding ≈ 25 % faster (measured on the study's figures at 300 dpi).
-    A figure with transparent pixels is written as RGBA, as by matplotlib.
+    A figure with transparent pixels is written as RGBA, as by matplotlib. It draws with one
+    :class:`CachingRendererAgg`, resized for each new size, and writes PNGs at zlib level
+    :data:`PNG_COMPRESS_LEVEL`.
     """
+
+    def get_renderer(self) -> RendererAgg:
+        """The canvas' renderer, at the figure's current pixel size and dpi (the same object throughout)."""
+        w, h = self.get_width_height(physical=True)
+        key = (w, h, self.figure.dpi)
+        if self._lastKey != key:
+            renderer = getattr(self, "renderer", None)
+            if isinstance(renderer, CachingRendererAgg):
+                renderer.resize(w, h, self.figure.dpi)
+            else:
+                self.renderer = CachingRendererAgg(w, h, self.figure.dpi)
+            self._lastKey = key
+        return self.renderer
 
     def print_png(
         self, filename_or_obj: Any, *, metadata: dict[str, str] | None = None, pil_kwargs: dict[str, Any] | None = None,
@@ -68,10 +139,12 @@ class OpaqueAggCanvas(FigureCanvasAgg):
                            **(metadata or {})}.items():  # fmt: skip
             if value is not None:
                 info.add_text(key, value)
-        opaque = bool((rgba[..., 3] == 255).all())
-        image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]) if opaque else rgba)  # RGB or RGBA
+        image = Image.frombuffer("RGBA", (rgba.shape[1], rgba.shape[0]), rgba, "raw", "RGBA", 0, 1)
+        if rgba[..., 3].min() == 255:  # opaque: RGB
+            image = image.convert("RGB")
         dpi = self.figure.dpi
-        image.save(filename_or_obj, **{"format": "png", "dpi": (dpi, dpi), "pnginfo": info, **(pil_kwargs or {})})
+        image.save(filename_or_obj, **{"format": "png", "dpi": (dpi, dpi), "pnginfo": info,
+                                       "compress_level": PNG_COMPRESS_LEVEL, **(pil_kwargs or {})})  # fmt: skip
 
 
 def figure_bytes(fig: Figure, formats: Sequence[str], dpi: float) -> dict[str, bytes]:
