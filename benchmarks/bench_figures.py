@@ -14,8 +14,10 @@ Run on demand (not a test)::
    and the LuGre kernel of Figure 2 is loaded from numba's cache): wall time, CPU of the process
    (``time.process_time``), CPU of its helper processes (``getrusage(RUSAGE_CHILDREN)``), peak resident
    memory of the process and of its largest helper. Runs alternate reference / this (helpers, the
-   default) / this with ``figure_processes=0`` (every figure drawn in the calling process, as before)
-   for ``--repeats`` rounds; ratios are of the best of each in this one run.
+   default) / this with its renderer entered before (``write_report(renderer=...)``, the helpers started
+   :data:`PRESTART_WAIT` s before ``write_report``, as beside a study; their start-up CPU is counted,
+   not its wall) / this with ``figure_processes=1`` / ``figure_processes=0`` (every figure drawn in the
+   calling process) for ``--repeats`` rounds; ratios are of the best of each in this one run.
 3. The PNG files of each side are compared with the reference's: same names, pixel sizes, and the
    share of pixels that differ.
 
@@ -42,6 +44,11 @@ QUICK_STUDY = dict(buildings=("sac9", "sac20"), record_duration=None, synthetic_
                    blast_duration=0.5, sensitivity=False, save_histories=False)  # fmt: skip
 
 
+#: Seconds between entering the renderer and ``write_report`` in the "entered before" runs (a stand-in for
+#: the study the helpers start beside; the helpers need ≈ 1.5–2 s of CPU to be ready).
+PRESTART_WAIT = 4.0
+
+
 def _build(result: Path, records: str) -> None:
     """Child: run :data:`QUICK_STUDY` and pickle its result to ``result``."""
     import pickle
@@ -54,19 +61,29 @@ def _build(result: Path, records: str) -> None:
     print(json.dumps({"built": str(result)}))  # (the parent reads the last line)
 
 
-def _report(result: Path, out: Path, processes: int | None) -> None:
+def _report(result: Path, out: Path, processes: int | None, prestart: bool = False) -> None:
     """Child: time ``write_report`` of the pickled result; prints one JSON line."""
+    import contextlib
     import pickle
 
     from vfcc.devices.figures import harmonic_loops
     from vfcc.devices.lugre import LuGreParameters
     from vfcc.study.report import write_report
 
-    res = pickle.loads(result.read_bytes())
-    harmonic_loops(parameters=LuGreParameters.from_capacity(capacity=1e4, mass=1e3), steps_per_cycle=10)
-    kwargs = {} if processes is None else {"figure_processes": processes}
-    t0, c0 = time.perf_counter(), time.process_time()
-    write_report(res, out, **kwargs)
+    with contextlib.ExitStack() as stack:
+        kwargs: dict[str, object] = {} if processes is None else {"figure_processes": processes}
+        if prestart:
+            from vfcc.report.html import FIGURE_DPI
+            from vfcc.report.render import FIGURE_PROCESSES, FigureRenderer
+
+            kwargs["renderer"] = stack.enter_context(FigureRenderer(FIGURE_PROCESSES, ("png",), FIGURE_DPI))
+            t_start = time.perf_counter()
+        res = pickle.loads(result.read_bytes())
+        harmonic_loops(parameters=LuGreParameters.from_capacity(capacity=1e4, mass=1e3), steps_per_cycle=10)
+        if prestart:
+            time.sleep(max(0.0, PRESTART_WAIT - (time.perf_counter() - t_start)))
+        t0, c0 = time.perf_counter(), time.process_time()
+        write_report(res, out, **kwargs)  # type: ignore[arg-type]
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     own, helpers = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     print(json.dumps({"wall": wall, "cpu": cpu, "helpers_cpu": helpers.ru_utime + helpers.ru_stime,
@@ -117,8 +134,11 @@ def main() -> None:
         _child(builder, "--build", str(args.result), args.records)
         print(f"study result built by {builder} in {time.perf_counter() - t0:.0f} s: {args.result}")
     record.result("study", {**QUICK_STUDY, "records": args.records, "built_by": str(builder)})
-    sides = [("reference", args.reference_src, None)] if args.reference_src else []
-    sides += [("this", SRC, None), ("this, figure_processes=0", SRC, 0)]
+    sides: list[tuple[str, Path, int | str | None]] = []
+    if args.reference_src:
+        sides.append(("reference", args.reference_src, None))
+    sides += [("this", SRC, None), ("this, renderer entered before", SRC, "prestart"),
+              ("this, figure_processes=1", SRC, 1), ("this, figure_processes=0", SRC, 0)]  # fmt: skip
     runs: dict[str, list[dict[str, float]]] = {label: [] for label, _, _ in sides}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeats):
@@ -160,7 +180,8 @@ if __name__ == "__main__":
     if sys.argv[1:2] == ["--build"]:
         _build(Path(sys.argv[2]), sys.argv[3])
     elif sys.argv[1:2] == ["--report"]:
-        procs = int(sys.argv[5]) if sys.argv[4:5] == ["--processes"] else None
-        _report(Path(sys.argv[2]), Path(sys.argv[3]), procs)
+        option = sys.argv[5] if sys.argv[4:5] == ["--processes"] else None
+        _report(Path(sys.argv[2]), Path(sys.argv[3]), None if option in (None, "prestart") else int(option),
+                prestart=option == "prestart")
     else:
         main()

@@ -163,3 +163,41 @@ def test_cached_font_metrics_lay_out_text_as_matplotlib_does() -> None:
     assert cached._height_metrics  # the hook was used
     cached.resize(300, 200, 300)
     assert cached.get_canvas_width_height() == (300, 200) and cached._height_metrics
+
+
+def test_figures_drawn_here_while_waiting_are_the_helpers_pixels(tmp_path: Path) -> None:
+    """``results(draw_here=True)``: this process draws queued figures too; every image is savefig's."""
+    figures = {f"{name}{k}": fig for k in range(3) for name, fig in _figures().items()}
+    direct = {}
+    for name, fig in figures.items():
+        fig.savefig(tmp_path / f"{name}.png", dpi=120, bbox_inches="tight")
+        direct[name] = _pixels((tmp_path / f"{name}.png").read_bytes())
+    with FigureRenderer(1, ("png",), 120) as renderer:
+        for name, fig in figures.items():
+            renderer.submit(name, fig)
+        got = dict(renderer.results(draw_here=True))
+        drawn_here = len(renderer._drawn_here)
+    assert list(got) == list(figures)
+    assert 1 <= drawn_here < len(figures)  # the helper (still starting) took at least the first one
+    for name, images in got.items():
+        assert np.array_equal(_pixels(images["png"]), direct[name]), name
+    assert not _helpers_alive()
+
+
+def test_a_figure_failing_here_while_waiting_is_a_clear_error_naming_it() -> None:
+    with FigureRenderer(1, ("png",), 100) as renderer:
+        renderer.submit("slow", _loops())  # the helper takes it (and starts first)
+        renderer.submit("figure_z", _broken())
+        with pytest.raises(RuntimeError, match=r"figure 'figure_z' could not be drawn (in this process|in its helper)"):
+            list(renderer.results(draw_here=True))
+    assert not _helpers_alive()
+
+
+def test_helpers_warm_up_before_the_first_figure() -> None:
+    """A helper draws its warm-up figure at start (so a renderer entered early is ready); the API is unchanged."""
+    from vfcc.report.render import warm_up
+
+    warm_up(72)  # (drawn in this process here: it must not fail)
+    with FigureRenderer(1, ("png",), 100) as renderer:
+        renderer.submit("good", Figure(figsize=(2, 1.5)))
+        assert [name for name, _ in renderer.results()] == ["good"]

@@ -118,6 +118,28 @@ def test_figures_drawn_here_equal_those_of_the_helper_processes(
     assert report.read_text().count("data:image/png") == (tmp_path / "report.html").read_text().count("data:image/png")
 
 
+def test_a_renderer_entered_before_gives_the_same_report(quick_report: tuple[Path, object], tmp_path: Path) -> None:
+    """``write_report(renderer=...)``: a FigureRenderer entered before (e.g. before the study) draws the figures."""
+    from PIL import Image
+
+    from vfcc.report.html import FIGURE_DPI
+    from vfcc.report.render import FigureRenderer
+
+    report, result = quick_report
+    with FigureRenderer(1, ("png",), FIGURE_DPI) as renderer:
+        write_report(result, tmp_path, renderer=renderer)  # type: ignore[arg-type]
+        with pytest.raises(InvalidInputError, match="renderer"):  # used already
+            write_report(result, tmp_path / "again", renderer=renderer)  # type: ignore[arg-type]
+    with FigureRenderer(0, ("png", "pdf"), FIGURE_DPI) as other, pytest.raises(InvalidInputError, match="renderer"):
+        write_report(result, tmp_path / "other", renderer=other)  # type: ignore[arg-type]  # other formats
+    assert not (tmp_path / "again").exists() and not (tmp_path / "other").exists()
+    names = sorted(p.name for p in (report.parent / "figures").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "figures").iterdir())
+    for name in names:
+        with Image.open(report.parent / "figures" / name) as a, Image.open(tmp_path / "figures" / name) as b:
+            assert a.size == b.size and np.array_equal(np.asarray(a), np.asarray(b)), name
+
+
 def test_an_interrupted_report_is_not_written_and_its_helpers_stop(
     quick_report: tuple[Path, object], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

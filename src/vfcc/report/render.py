@@ -190,12 +190,33 @@ def _receive(stream: IO[bytes]) -> Any:
     return pickle.loads(data)
 
 
-def serve(requests: IO[bytes], replies: IO[bytes]) -> None:
+def warm_up(dpi: float) -> None:
+    """Draw (and drop) a small figure like the report's at ``dpi``: fonts, mathtext and matplotlib's caches
+    are loaded before the first real figure, e.g. while the caller still runs its study."""
+    fig = Figure(figsize=(2.0, 1.5), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot([0.0, 1.0], [0.0, 1.0], label="a")
+    ax.set_xlabel(r"$\Delta_{max}$ [%]")
+    ax.set_title("b", fontsize=10)
+    ax.annotate("c", (0.5, 0.5), fontsize=8, bbox={"boxstyle": "round,pad=0.2", "fc": "white"})
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.suptitle("d")
+    figure_bytes(fig, ("png",), dpi)
+
+
+def serve(requests: IO[bytes], replies: IO[bytes], *, warm_up_dpi: float | None = None) -> None:
     """Helper side of :class:`FigureRenderer`: render each ``(pickled figure, formats, dpi)`` request.
 
     Each reply is ``("ok", {format: bytes})`` or ``("error", exception)``, the exception carrying the
-    helper's traceback as a note; returns when ``requests`` ends.
+    helper's traceback as a note; returns when ``requests`` ends. ``warm_up_dpi``: first run
+    :func:`warm_up` at that dpi (a failure there is printed to stderr; the figures still come).
     """
+    if warm_up_dpi is not None:
+        try:
+            warm_up(warm_up_dpi)
+        except Exception:
+            traceback.print_exc()
     while True:
         try:
             blob, formats, dpi = _receive(requests)
@@ -226,7 +247,8 @@ class FigureRenderer:
     Use as a context manager: :meth:`submit` each figure (it may be closed or dropped afterwards), then
     :meth:`results` yields ``(name, {format: bytes})`` in submission order. Leaving the context normally
     waits for the helpers to end; leaving it on an error or Ctrl-C stops them at once and drops what is
-    not drawn yet.
+    not drawn yet. Entering starts the helpers, which then import matplotlib and :func:`warm_up` (≈ 1.5–2 s
+    of CPU each): entering early, e.g. before a study whose report follows, overlaps that with the study.
 
     The helpers are ``python -m vfcc.report.render`` subprocesses (not ``multiprocessing``: a script that
     calls :func:`vfcc.study.report.write_report` needs no ``if __name__ == "__main__"`` guard); each is
@@ -250,6 +272,12 @@ class FigureRenderer:
         self._threads: list[threading.Thread] = []
         self._queue: queue.Queue[tuple[bytes, Future[dict[str, bytes]]] | None] = queue.Queue()
         self._jobs: list[tuple[str, Future[dict[str, bytes]] | dict[str, bytes]]] = []
+        self._drawn_here: set[int] = set()  # ids of the futures that results(draw_here=True) drew here
+
+    @property
+    def submitted(self) -> int:
+        """Figures submitted so far."""
+        return len(self._jobs)
 
     def __enter__(self) -> FigureRenderer:
         from vfcc._signals import children_ignore_sigint
@@ -260,8 +288,8 @@ class FigureRenderer:
         env.update({k: v for k, v in _HELPER_THREADS.items() if k not in os.environ})
         with children_ignore_sigint():  # the helpers inherit an ignored SIGINT: Ctrl-C is the caller's
             for _ in range(self.processes):
-                helper = subprocess.Popen([sys.executable, "-m", "vfcc.report.render"], stdin=subprocess.PIPE,
-                                          stdout=subprocess.PIPE, env=env)  # fmt: skip
+                helper = subprocess.Popen([sys.executable, "-m", "vfcc.report.render", repr(float(self.dpi))],
+                                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)  # fmt: skip
                 self._helpers.append(helper)
                 thread = threading.Thread(target=self._feed, args=(helper,), daemon=True, name="vfcc-figures")
                 thread.start()
@@ -319,26 +347,53 @@ class FigureRenderer:
         self._queue.put((pickle.dumps(fig, protocol=pickle.HIGHEST_PROTOCOL), future))
         self._jobs.append((name, future))
 
-    def results(self) -> Iterator[tuple[str, dict[str, bytes]]]:
+    def results(self, *, draw_here: bool = False) -> Iterator[tuple[str, dict[str, bytes]]]:
         """``(name, {format: bytes})`` of every submitted figure, in submission order.
+
+        Parameters
+        ----------
+        draw_here:
+            While a figure is not back yet, draw figures that no helper has taken yet in this process
+            (the same bytes: each is drawn from its pickled copy, as in a helper).
 
         Raises
         ------
         RuntimeError
-            A figure failed in its helper (the helper's error, with its traceback, is the cause) or a
-            helper stopped.
+            A figure failed in its helper or here (the error, with the helper's traceback, is the cause)
+            or a helper stopped.
         """
         for name, job in self._jobs:
             if isinstance(job, dict):
                 yield name, job
                 continue
+            while draw_here and not job.done() and self._draw_one_here():
+                pass
             try:
                 yield name, job.result()
             except HelperStopped as exc:
                 why = f"the helper process drawing figure {name!r} stopped (killed, out of memory?)"
                 raise RuntimeError(why) from exc
             except Exception as exc:
-                raise RuntimeError(f"figure {name!r} could not be drawn in its helper process: {exc}") from exc
+                where = "in this process" if id(job) in self._drawn_here else "in its helper process"
+                raise RuntimeError(f"figure {name!r} could not be drawn {where}: {exc}") from exc
+
+    def _draw_one_here(self) -> bool:
+        """Draw the next queued figure here (False: the queue is empty)."""
+        try:
+            job = self._queue.get_nowait()
+        except queue.Empty:
+            return False
+        if job is None:  # (only queued when leaving the context) leave it for a helper's thread
+            self._queue.put(None)
+            return False
+        blob, future = job
+        if future.set_running_or_notify_cancel():
+            self._drawn_here.add(id(future))
+            try:
+                future.set_result(figure_bytes(pickle.loads(blob), self.formats, self.dpi))
+            except Exception as exc:
+                future.set_exception(exc)
+        return True
 
 
 #: Folder holding the ``vfcc`` package: first on the helpers' ``PYTHONPATH`` (they run this same code).
@@ -350,4 +405,4 @@ _HELPER_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM
 if __name__ == "__main__":  # a helper: requests on stdin, replies on the original stdout (prints go to stderr)
     _replies = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
     os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
-    serve(sys.stdin.buffer, _replies)
+    serve(sys.stdin.buffer, _replies, warm_up_dpi=float(sys.argv[1]) if len(sys.argv) > 1 else None)

@@ -7,6 +7,7 @@ sensitivity of the modelling choices the paper does not state, and the runtime.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 from collections.abc import Iterator, Sequence
@@ -24,6 +25,7 @@ from matplotlib.artist import Artist
 from matplotlib.figure import Figure
 
 from vfcc import G
+from vfcc.errors import InvalidInputError
 from vfcc.report.figures import check_formats, integer_ticks, write_figure_files
 from vfcc.report.html import FIGURE_DPI, HtmlReport
 from vfcc.report.provenance import Provenance, RecordFile
@@ -411,6 +413,7 @@ def write_report(
     provenance: Provenance | None = None,
     control: ControlComparison | None = None,
     figure_processes: int = FIGURE_PROCESSES,
+    renderer: FigureRenderer | None = None,
 ) -> Path:
     """Write every output of the study into ``out_dir``; returns the HTML report's path.
 
@@ -430,9 +433,18 @@ def write_report(
     figure_processes:
         Helper processes that draw the figures while this one writes the tables (0: draw them here;
         :data:`vfcc.report.render.FIGURE_PROCESSES` by default). The files are the same either way.
+    renderer:
+        A :class:`~vfcc.report.render.FigureRenderer` entered before (e.g. before the study, so that its
+        helpers start beside it), for ``figure_formats`` at :data:`vfcc.report.html.FIGURE_DPI` and
+        with no figures yet; it draws the figures instead of ``figure_processes`` new helpers. The
+        caller leaves its context (after this returns or raises).
     """
     formats = check_formats(figure_formats)
     processes = check_processes(figure_processes)
+    if renderer is not None and (renderer.formats != formats or renderer.dpi != FIGURE_DPI or renderer.submitted):
+        have = f"formats {renderer.formats}, dpi {renderer.dpi}, {renderer.submitted} figures submitted"
+        raise InvalidInputError("renderer", have, f"a FigureRenderer for formats {formats} at {FIGURE_DPI} dpi, "
+                                                  "no figures submitted")  # fmt: skip
     out = Path(out_dir)
     tables_dir, figures_dir, hist_dir = out / "tables", out / "figures", out / "histories"
     for d in (tables_dir, figures_dir, hist_dir):
@@ -449,7 +461,8 @@ def write_report(
     rep.heading("Errata of the paper that matter here")
     rep.bullets(list(ERRATA))
     with (ThreadPoolExecutor(max_workers=1) as background,  # netCDF compression beside the figures
-          FigureRenderer(processes, formats, FIGURE_DPI) as renderer):  # the figures in helper processes
+          contextlib.nullcontext(renderer) if renderer is not None
+          else FigureRenderer(processes, formats, FIGURE_DPI) as renderer):  # the figures in helper processes
         histories = background.submit(_histories, result, hist_dir, prov) if cfg.save_histories else None
         captions = {}
         for stem, fig, caption in _figure_items(result):  # each one drawn by a helper as soon as it is built
@@ -459,7 +472,7 @@ def write_report(
         rep.heading("Figures")
         rep.paragraph("Units: acceleration in g, drift ratio in %, displacement in m, force in kN, period and time "
                       "in s.")  # fmt: skip
-        for stem, images in renderer.results():
+        for stem, images in renderer.results(draw_here=True):  # (this process draws too once it waits)
             write_figure_files(images, figures_dir / stem)
             rep.figure(images["png"], captions[stem])
         if histories is not None:
