@@ -312,10 +312,10 @@ def nonlinear_kernel(
         F_k = friction(F_act, ẋ_c) + bumpers(x_c, ẋ_c)       (held over the step)
         s_{k+1} = ``step`` w_k + d_k = Φ s_k + Γ_f F_k + G0 u_k + G1 u_{k+1}   (exact: FOH loads, ZOH forces)
 
-    The drive d_k = G0 u_k + G1 u_{k+1} of the loads does not depend on the state: it is computed ahead
-    for blocks of :data:`DRIVE_BLOCK` steps with two BLAS products (``load_t`` = (G0ᵀ, G1ᵀ), (m, N) in
-    loop coordinates), and ``step`` holds only the state and force columns of w. (The u_k positions of w
-    are still filled for the LQG sensors.)
+    The drive d_k = G0 u_k + G1 u_{k+1} of the loads does not depend on the state: with ``load_t`` =
+    (G0ᵀ, G1ᵀ) ((m, N) in loop coordinates) it is computed ahead for blocks of :data:`DRIVE_BLOCK` steps with
+    two BLAS products and ``step`` holds only the state and force columns of w (the u_k positions of w are
+    still filled for the LQG sensors); with ``load_t`` of 0 rows, ``step`` holds the load columns too.
 
     LQG (``kind`` = KIND_CLIPPED_LQG): the persistent controller state is the estimate X̂ (physical
     coordinates); after the forces, y_k = ``meas`` w_k (= C X_k + D F_k + E u_k) and the measured force
@@ -351,9 +351,9 @@ def nonlinear_kernel(
     x_next = np.zeros(n_hat)
     v_hat = np.zeros(nc)
     g0t, g1t = load_t
-    drive = np.zeros((DRIVE_BLOCK, n_s))
-    drive1 = np.zeros((DRIVE_BLOCK, n_s))
-    no_loads = np.zeros(n_s)
+    m_drive = g0t.shape[0]  # 0: the loads are in the step product
+    drive = np.zeros((DRIVE_BLOCK if m_drive else 0, n_s))
+    drive1 = np.zeros((DRIVE_BLOCK if m_drive else 0, n_s))
     for b in range(n_rec):
         dev = device_state[b]
         z[:] = dev[:nc]
@@ -366,7 +366,7 @@ def nonlinear_kernel(
         states[b, 0] = s0[b]
         block_start = block_end = 0
         for k in range(nt):
-            if m > 0 and k == block_end and k < nt - 1:
+            if m_drive > 0 and k == block_end and k < nt - 1:
                 block_start = k
                 block_end = k + load_drive_block(u[b], g0t, g1t, k, drive, drive1)
             if k == nt - 1:  # the state a continued run starts from
@@ -396,10 +396,11 @@ def nonlinear_kernel(
                 break
             for j in range(nc):
                 w[force_pos[j]] = fk[j]
-            if lqg:  # sensors (they read u_k), then the estimator step
+            if lqg or m_drive == 0:  # the loads in the step product; the sensors read u_k
                 for c in range(m):
                     w[u0_pos[c]] = u[b, k, c]
                     w[u1_pos[c]] = u[b, k + 1, c]
+            if lqg:  # sensors, then the estimator step
                 seg_matvec(meas, w, y_meas)
                 for j in range(nc):
                     obs_in[j] = fk[j] + noise[b, k, j]
@@ -415,10 +416,10 @@ def nonlinear_kernel(
                 for i in range(n_hat):
                     cstate[i] = x_next[i]
             sn = states[b, k + 1]
-            if m > 0:
+            if m_drive > 0:
                 seg_matvec_plus(step, w, drive[k - block_start], sn)
             else:
-                seg_matvec_plus(step, w, no_loads, sn)
+                seg_matvec(step, w, sn)
             for i in range(n_s):
                 w[state_pos[i]] = sn[i]
 

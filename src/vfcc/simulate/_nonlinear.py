@@ -28,8 +28,9 @@ compiled loop changes the round-off, and why that is harmless (checked by
 - the products are row-segmented and reordered (:func:`_loop_maps`): entries of Φ, Γ_f and the
   LQR gain below 1e-19 of their row's largest (in balanced units) are dropped — far below the 1e-14
   round-off of the dense sums — and the sums are reassociated (vectorised);
-- the loads' drive G0 u_k + G1 u_{k+1} (it does not depend on the state) is computed ahead in blocks of
-  steps by BLAS (dense, nothing dropped) and added to the step product: the sum Φ s + Γ_f F + drive is
+- with several inputs (:data:`DRIVE_MIN_INPUTS`: wind, blast) the loads' drive G0 u_k + G1 u_{k+1} (it
+  does not depend on the state) is computed ahead in blocks of steps by BLAS (dense, nothing dropped) and
+  added to the step product: the sum Φ s + Γ_f F + drive is
   associated differently from one dense product, a change at round-off level. It takes the 2m load
   columns out of the per-step product, whose memory traffic bounds the loop (sac20 wind: 12 810 → 11 306
   stored entries per step);
@@ -76,6 +77,13 @@ from .modal import ModalForm, modal_form
 from .response import batch_loads, response_dataset
 
 _P = TypeVar("_P", bound=Hashable)
+
+#: Fewest exogenous inputs for which the compiled loop takes the loads' drive G0 u_k + G1 u_{k+1} out of its
+#: step product (:func:`vfcc.simulate._kernels.nonlinear_kernel`; MEASURED on this machine, 17 Dec, kernel
+#: alone on the study's sac20 runs, three interleaved rounds: with the 20 floor loads of a wind run the
+#: loop is 10–20 % faster, with the one column of a ground motion ≈ 5 % slower, so one input stays in the
+#: step product).
+DRIVE_MIN_INPUTS = 2
 
 #: Default integration steps per hazard [s] (REFERENCE §12; justified by the dt-halving tests).
 DEFAULT_TIME_STEPS: dict[str, float] = {"seismic": 0.002, "blast": 0.0005, "wind": 0.002}
@@ -238,6 +246,7 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
     inputs = np.hstack([discrete.Gf, discrete.G0[:, active], discrete.G1[:, active]])
     size = n_s + inputs.shape[1]
     m = int(active.sum())
+    drive = m >= DRIVE_MIN_INPUTS
     select = np.zeros((2 * nc, n_s))
     select[np.arange(nc), n + np.arange(nc)] = 1.0  # x_c
     select[nc + np.arange(nc), 4 * n + np.arange(nc)] = 1.0  # ẋ_c
@@ -258,7 +267,8 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         step_dense[:, position] = square[:n_s]
         w_scale = np.empty(size)
         w_scale[position] = scale
-        step = _kernels.segmented(step_dense[:, :coupled], w_scale[:coupled], merge_gap=16)  # loads: load_t
+        cols = coupled if drive else size  # with a drive, the load columns are in load_t
+        step = _kernels.segmented(step_dense[:, :cols], w_scale[:cols], merge_gap=16)
         load_rows = np.eye(n_s)
         read_index = np.concatenate([n + np.arange(nc), 4 * n + np.arange(nc)]).astype(np.int64)
         read = _kernels.segmented(np.zeros((0, n_s)))
@@ -271,7 +281,7 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         for p, i in enumerate(form.single_index):
             d[i, i] = form.single_coef[p]
         position = np.arange(size, dtype=np.int64)
-        step = _kernels.segmented(np.hstack([d, form.T_inv @ discrete.Gf]), tolerance=0.0)
+        step = _kernels.segmented(np.hstack([d, form.T_inv @ (discrete.Gf if drive else inputs)]), tolerance=0.0)
         load_rows = form.T_inv
         read_index = np.zeros(0, dtype=np.int64)
         read = _kernels.segmented(select @ form.T, tolerance=0.0)
@@ -283,8 +293,11 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         np.ascontiguousarray(position[n_s + nc : n_s + nc + m]),
         np.ascontiguousarray(position[n_s + nc + m :]),
     )
-    load_t = (np.ascontiguousarray((load_rows @ discrete.G0[:, active]).T),
-              np.ascontiguousarray((load_rows @ discrete.G1[:, active]).T))  # fmt: skip
+    if drive:
+        load_t = (np.ascontiguousarray((load_rows @ discrete.G0[:, active]).T),
+                  np.ascontiguousarray((load_rows @ discrete.G1[:, active]).T))  # fmt: skip
+    else:
+        load_t = (np.zeros((0, n_s)), np.zeros((0, n_s)))
     out = _LoopMaps(step, load_t, step_t, layout, read_index, read, to_loop, state_scale, size)
     discrete._cache[key] = out
     return out
