@@ -44,7 +44,8 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 
 #: profile stages: (label, substrings of "file:function" whose own time counts for the stage)
 STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("compiled stepping loops", ("nonlinear_kernel", "_modal_core", "advance_modal", "advance_linear")),
+    ("compiled stepping loops", ("nonlinear_kernel", "_modal_core", "_modal_kept_core", "advance_modal",
+                                 "advance_linear")),
     ("energy histories", ("energy_kernel",)),
     ("discretisation, modal forms, loop maps", ("expm", "discretize", "modal.py", "_loop_maps", "Segmented", "eig")),
     ("response Dataset assembly", ("response.py",)),
