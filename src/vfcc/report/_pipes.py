@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import pickle
+import subprocess
 from typing import IO, Any
 
 
@@ -23,3 +25,13 @@ def receive(stream: IO[bytes]) -> Any:
     if len(data) < size:
         raise EOFError("the stream ended inside a message")
     return pickle.loads(data)
+
+
+def close(helper: subprocess.Popen[bytes]) -> None:
+    """Close the pipes of ``helper`` and wait for it to end (a helper that was killed has nothing to flush)."""
+    if helper.stdin is not None:
+        with contextlib.suppress(OSError):
+            helper.stdin.close()
+    helper.wait()
+    if helper.stdout is not None:
+        helper.stdout.close()

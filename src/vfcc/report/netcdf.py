@@ -37,7 +37,7 @@ from vfcc._validation import positive_float
 from vfcc._version import __version__
 from vfcc.errors import InvalidInputError
 
-from ._pipes import receive, send
+from ._pipes import close, receive, send
 from .provenance import Provenance
 
 #: CF units of the time coordinate; the epoch stands for the start of the excitation (nominal).
@@ -313,12 +313,7 @@ class HistoryWriter:
             helper.kill()
         self._queue.put(None)
         thread.join()
-        if helper.stdin is not None:
-            with contextlib.suppress(OSError):  # a helper that was killed: nothing to flush to
-                helper.stdin.close()
-        helper.wait()
-        if helper.stdout is not None:
-            helper.stdout.close()
+        close(helper)
         self._helper = self._thread = None
         if kind is None:
             self._raise_errors()

@@ -13,7 +13,6 @@ helper imports nothing else of vfcc (≈ 70 MB and ≈ 2 s of CPU each to start)
 
 from __future__ import annotations
 
-import contextlib
 import io
 import os
 import pickle
@@ -33,6 +32,8 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties, fontManager, get_font
 
 from vfcc.errors import InvalidInputError
+
+from ._pipes import close, receive, send
 
 #: Helper processes that draw a report's figures by default (ASSUMED: the two cores of the machine the
 #: study targets; each costs ≈ 70 MB and ≈ 2 s of CPU to start, see ``benchmarks/README.md``, "Figures").
@@ -173,23 +174,6 @@ class HelperStopped(RuntimeError):
     """A helper process ended before it sent a figure back (killed, out of memory)."""
 
 
-def _send(stream: IO[bytes], obj: object) -> None:
-    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
-    stream.write(len(data).to_bytes(8, "little") + data)
-    stream.flush()
-
-
-def _receive(stream: IO[bytes]) -> Any:
-    head = stream.read(8)
-    if len(head) < 8:
-        raise EOFError("the stream ended")
-    size = int.from_bytes(head, "little")
-    data = stream.read(size)
-    if len(data) < size:
-        raise EOFError("the stream ended inside a message")
-    return pickle.loads(data)
-
-
 def warm_up(dpi: float) -> None:
     """Draw (and drop) a small figure like the report's at ``dpi``: fonts, mathtext and matplotlib's caches
     are loaded before the first real figure, e.g. while the caller still runs its study."""
@@ -219,7 +203,7 @@ def serve(requests: IO[bytes], replies: IO[bytes], *, warm_up_dpi: float | None 
             traceback.print_exc()
     while True:
         try:
-            blob, formats, dpi = _receive(requests)
+            blob, formats, dpi = receive(requests)
         except EOFError:
             return
         try:
@@ -231,7 +215,7 @@ def serve(requests: IO[bytes], replies: IO[bytes], *, warm_up_dpi: float | None 
             except Exception:
                 exc = RuntimeError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
             reply = ("error", exc)
-        _send(replies, reply)
+        send(replies, reply)
 
 
 def check_processes(processes: object, *, field: str = "figure_processes") -> int:
@@ -304,8 +288,8 @@ class FigureRenderer:
             if not future.set_running_or_notify_cancel():
                 continue
             try:
-                _send(helper.stdin, (blob, self.formats, self.dpi))
-                status, value = _receive(helper.stdout)
+                send(helper.stdin, (blob, self.formats, self.dpi))
+                status, value = receive(helper.stdout)
             except (OSError, EOFError) as exc:
                 future.set_exception(HelperStopped(f"helper process {helper.pid} stopped: {exc}"))
                 continue
@@ -330,12 +314,7 @@ class FigureRenderer:
         for thread in self._threads:
             thread.join()
         for helper in self._helpers:
-            if helper.stdin is not None:
-                with contextlib.suppress(OSError):  # a helper that was killed: nothing to flush to
-                    helper.stdin.close()
-            helper.wait()
-            if helper.stdout is not None:
-                helper.stdout.close()
+            close(helper)
         self._helpers, self._threads = [], []
 
     def submit(self, name: str, fig: Figure) -> None:
