@@ -107,9 +107,11 @@ def test_histories_written_where_the_hazard_ran_are_the_report_files(tmp_path: P
     assert "histories/" in (tmp_path / "report.html").read_text()
 
 
-def test_chunked_nonlinear_runs_keep_the_samples_and_peaks_of_every_step() -> None:
-    """A run kept every k-th step (``keep_every``, chunks) against the same run kept at every step:
-    the saved samples are the full history's every k-th step, the peaks are the max over every step."""
+@pytest.mark.parametrize("case", ["on", "un"])
+def test_kept_runs_keep_the_samples_and_peaks_of_every_step(case: str) -> None:
+    """A run kept every k-th step against the same run kept at every step — ON (nonlinear, time chunks)
+    and UN (linear, one modal pass keeping every k-th step): the saved samples are the full history's
+    every k-th step, the peaks and profiles the max over every step."""
     from vfcc.control.cases import CaseBuilder
     from vfcc.hazards.excitations import SeismicHazard, hazard_loading
     from vfcc.hazards.records import GroundMotion
@@ -119,37 +121,8 @@ def test_chunked_nonlinear_runs_keep_the_samples_and_peaks_of_every_step() -> No
     t = np.arange(301) * 0.01  # 3 s: a 1.2-Hz burst of 3 m/s² (friction slides, bumpers may touch)
     motion = GroundMotion(acceleration=3.0 * np.sin(2 * np.pi * 1.2 * t) * np.exp(-t), dt=0.01, name="burst")
     loading = hazard_loading(SeismicHazard(name="EQ", motion=motion, scaling="none"), builder.vfcc_model, dt=0.002)
-    setup = builder.setup("on")
-    assert keep_every_of(setup, loading, 0.02) == 10 and keep_every_of(builder.setup("un"), loading, 0.02) == 10
-    (full,) = run_case_batch(setup, [loading], history="full")
-    (kept,) = run_case_batch(setup, [loading], history=0.02)
-    (peaks_only,) = run_case_batch(setup, [loading], keep_every=PEAK_RUN_KEEP_EVERY)
-    ref = full.history
-    assert ref is not None and kept.history is not None
-    assert kept.history.attrs["decimation_step"] == 10 and "keep_every" not in kept.history.attrs
-    np.testing.assert_array_equal(kept.history["time"].values, ref["time"].values[::10])
-    for name in kept.history.data_vars:
-        np.testing.assert_array_equal(kept.history[name].values, decimate(ref, 0.02)[name].values)
-    drift = np.abs(ref["drift_ratio"].values).max()
-    accel = np.abs(ref["floor_acceleration"].values).max()
-    for r in (kept, peaks_only):
-        assert r.peaks["drift_max"] == drift and r.peaks["accel_max"] == accel
-        np.testing.assert_array_equal(r.profiles["cladding"], np.abs(ref["cladding_displacement"].values).max(axis=0))
-
-
-def test_linear_runs_keep_the_samples_and_peaks_of_every_step() -> None:
-    """The UN case (linear, one modal pass keeping every k-th step) against its full-step run: the saved
-    samples are the full history's every k-th step, the peaks and profiles the max over every step."""
-    from vfcc.control.cases import CaseBuilder
-    from vfcc.hazards.excitations import SeismicHazard, hazard_loading
-    from vfcc.hazards.records import GroundMotion
-    from vfcc.study.case_runner import PEAK_RUN_KEEP_EVERY, run_case_batch
-
-    builder = CaseBuilder("sac9")
-    t = np.arange(301) * 0.01
-    motion = GroundMotion(acceleration=3.0 * np.sin(2 * np.pi * 1.2 * t) * np.exp(-t), dt=0.01, name="burst")
-    loading = hazard_loading(SeismicHazard(name="EQ", motion=motion, scaling="none"), builder.vfcc_model, dt=0.002)
-    setup = builder.setup("un")
+    setup = builder.setup(case)
+    assert keep_every_of(setup, loading, 0.02) == 10
     (full,) = run_case_batch(setup, [loading], history="full")
     (kept,) = run_case_batch(setup, [loading], history=0.02)
     (peaks_only,) = run_case_batch(setup, [loading], keep_every=PEAK_RUN_KEEP_EVERY)
