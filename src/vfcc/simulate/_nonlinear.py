@@ -646,12 +646,14 @@ class _Batch:
         """Time steps of the run (samples per record)."""
         return int(self.loads.shape[1])
 
-    def inputs(self, k0: int = 0, k1: int | None = None) -> FloatArray:
-        """The full inputs u (B, k1 − k0 + 1, 1 + 3n) of steps k0 … k1 (default: all), zero where no load
-        acts: built per time chunk, so a long run never holds its full-width inputs at once."""
+    def inputs(self, k0: int = 0, k1: int | None = None, every: int = 1) -> FloatArray:
+        """The full inputs u (B, ·, 1 + 3n) of the steps k0, k0 + every, … ≤ k1 (default: every step of the
+        run), zero where no load acts: built per time chunk (or for the kept steps only), so a long run
+        never holds its full-width inputs at once."""
         stop = self.n_steps if k1 is None else k1 + 1
-        out = np.zeros((self.loads.shape[0], stop - k0, self.active.size))
-        out[:, :, self.columns] = self.loads[:, k0:stop]
+        loads = self.loads[:, k0:stop:every]
+        out = np.zeros((*loads.shape[:2], self.active.size))
+        out[:, :, self.columns] = loads
         return out
 
 

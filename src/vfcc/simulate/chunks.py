@@ -141,7 +141,7 @@ def _keep_chunk(
     into: tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray], dict[str, np.ndarray]],
 ) -> None:
     """Of one chunk (steps k0 … k1 of ``run``; its compact ``loads`` and the loop's ``out``): the
-    ``rows`` (steps) of the states, loads and device variables (and, with ``energy``, of the cumulative
+    ``rows`` (steps) of the states and device variables (and, with ``energy``, of the cumulative
     energies, continued from the previous chunk's last values) into ``kept``, and the running peaks of
     :data:`PEAK_HISTORIES` over every step (record, dim) into ``peaks`` (``into`` = (kept, peaks, offsets)).
     No Dataset is built: the floor accelerations and drifts of every step are needed only for the peaks.
@@ -158,8 +158,7 @@ def _keep_chunk(
     for name in PEAK_HISTORIES:  # one compiled pass each, no |values| temporary
         peak = _abs_peaks(every[name])
         peaks[name] = np.maximum(peaks[name], peak) if name in peaks else peak
-    histories = {"states": states, "loads": loads, "device_force": forces, "command": commands,
-                 "bumper_indentation": indents}  # fmt: skip
+    histories = {"states": states, "device_force": forces, "command": commands, "bumper_indentation": indents}
     if energy:
         k0, k1 = steps
         energies = energy_histories(model, states, run.inputs(k0, k1), forces, run.dt, run.columns)
@@ -183,10 +182,9 @@ def _kept_dataset(
     keep: int,
 ) -> xr.Dataset:
     """The response Dataset of the kept steps (every ``keep``-th step of the run; ``kept`` holds their
-    states, compact loads, device variables and energies) with ``<variable>_peak`` over every step."""
-    states, loads = kept.pop("states"), kept.pop("loads")
-    inputs = np.zeros((*loads.shape[:2], run.active.size))
-    inputs[:, :, run.columns] = loads
+    states, device variables and energies) with ``<variable>_peak`` over every step."""
+    states = kept.pop("states")
+    inputs = run.inputs(every=keep)  # the kept steps are 0, keep, 2 keep, … of the run
     node_dims = ("record", "time", "node")
     variables: dict[str, tuple[tuple[str, ...], FloatArray]] = {
         name: (node_dims, kept.pop(name)) for name in ("device_force", "command", "bumper_indentation")
