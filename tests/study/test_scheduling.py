@@ -76,3 +76,32 @@ def test_longest_cases_start_first() -> None:
             for t in (wind, quake) for c in t.hazard.cases}  # fmt: skip
     assert cost["Wind", "lqr"] > cost["Wind", "on"] > cost["Wind", "un"] > cost["EQ1", "lqr"]
     assert runner._cost(runner._StudyTask("sac20", cfg)) < cost["Wind", "un"]  # a design: ≈ 2 s
+
+
+def test_task_steps_are_the_steps_its_loading_simulates() -> None:
+    """The cost and memory estimates take a motion's own length (the loading built from it is the reference):
+    a synthetic motion, a motion truncated by ``record_duration``, a wind and a blast."""
+    from vfcc.study.pipeline import task_loading, task_steps
+
+    for duration in (None, 1.5):
+        cfg = runner.StudyConfig(buildings=("sac9",), hazards=("Wind", "Blast", "EQ1"), synthetic_duration=3.0,
+                                 record_duration=duration, wind_duration=2.0, blast_duration=0.5)  # fmt: skip
+        _, _, tasks, _ = runner._prepare_building(("sac9", cfg), lambda label: None)
+        for task in tasks:
+            samples = task_loading(task).excitation.n_samples
+            assert task_steps(task) == pytest.approx(samples - 1, abs=1.0), task.hazard.name
+
+
+def test_a_long_record_is_costed_by_its_own_length() -> None:
+    """A 150-s motion (as sac20's EQ5 record) costs 2.5 times a 60-s one of the same case, and holds more."""
+    from vfcc.hazards.excitations import SeismicHazard
+    from vfcc.hazards.records import GroundMotion
+
+    cfg = runner.StudyConfig(buildings=("sac20",), hazards=("EQ1",))
+    _, _, (task,), _ = runner._prepare_building(("sac20", cfg), lambda label: None)
+    motion = GroundMotion(np.zeros(15_001), dt=0.01)  # 150 s
+    hazards = {length: SeismicHazard(name="EQ5", motion=motion, scaling="none", duration=length)
+               for length in (None, 60.0)}  # fmt: skip
+    tasks = {k: runner._StudyTask("sac20", cfg, replace(task, hazard=h), case="lqr") for k, h in hazards.items()}
+    assert runner._cost(tasks[None]) == pytest.approx(2.5 * runner._cost(tasks[60.0]))
+    assert runner._memory(tasks[None]) > runner._memory(tasks[60.0])

@@ -47,7 +47,10 @@ __all__ = [
     "run_hazard",
     "run_project",
     "shared_builder",
+    "simulated_duration",
+    "task_cost",
     "task_loading",
+    "task_steps",
     "verification_table",
 ]
 
@@ -223,12 +226,34 @@ def hazard_tasks(
     return tasks, suite
 
 
+#: Length assumed for a ground motion not read yet (a record file, to be read by the loading) [s] (ASSUMED:
+#: a typical strong-motion record; used only to order tasks and estimate their memory).
+UNREAD_RECORD_DURATION = 60.0
+
+
+def simulated_duration(hazard: HazardSpec) -> float:
+    """The time a hazard is simulated for [s]: a wind's or a blast's ``duration``; a ground motion's length
+    (the motion's or synthetic motion's, truncated to ``duration`` when given), or
+    :data:`UNREAD_RECORD_DURATION` for a record file that is not read yet."""
+    if not isinstance(hazard, SeismicHazard):
+        return float(hazard.duration)
+    if hazard.motion is not None:
+        length = hazard.motion.duration
+    elif hazard.synthetic is not None:
+        length = hazard.synthetic.duration
+    else:
+        length = UNREAD_RECORD_DURATION
+    return length if hazard.duration is None else min(length, hazard.duration)
+
+
+def task_steps(task: HazardTask) -> float:
+    """Time steps of one simulation of ``task`` (:func:`simulated_duration` / the project's step)."""
+    return simulated_duration(task.hazard) / task.project.numerics.time_steps[task.hazard.kind]
+
+
 def task_cost(task: HazardTask) -> float:
     """Relative cost (steps × stories × cases) to start the longest tasks first."""
-    h = task.hazard
-    dt = task.project.numerics.time_steps[h.kind]
-    length = getattr(h, "duration", None) or 60.0
-    return length / dt * task.project.model.n * len(task.cases)
+    return task_steps(task) * task.project.model.n * len(task.cases)
 
 
 def task_loading(task: HazardTask) -> Loading:

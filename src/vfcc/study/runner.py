@@ -48,6 +48,7 @@ from .pipeline import (
     run_hazard,
     task_cost,
     task_loading,
+    task_steps,
 )  # fmt: skip
 
 if TYPE_CHECKING:
@@ -426,7 +427,7 @@ def _memory(task: _StudyTask) -> float:
     if task.hazard is None:
         return 0.0
     h, n = task.hazard, task.hazard.project.model.n
-    steps = (getattr(h.hazard, "duration", None) or 60.0) / h.project.numerics.time_steps[h.hazard.kind]
+    steps = task_steps(h)
     cases = (task.variant.case,) if task.variant is not None else (task.case,) if task.case else h.cases
     return max(run_memory(c.lower(), steps, n) for c in cases)
 
