@@ -162,6 +162,14 @@ class Segmented:
         return out
 
 
+def _kept(matrix: FloatArray, column_scale: FloatArray | None, tolerance: float) -> tuple[FloatArray, np.ndarray]:
+    """(matrix as floats, mask of the entries kept: |M_ij| s_j > tolerance · max_l |M_il| s_l and M_ij ≠ 0)."""
+    m = np.asarray(matrix, dtype=float)
+    scaled = np.abs(m) if column_scale is None else np.abs(m) * np.asarray(column_scale)[None, :]
+    row_max = scaled.max(axis=1, initial=0.0)[:, None]
+    return m, (scaled > tolerance * row_max) & (m != 0.0)
+
+
 def segmented(
     matrix: FloatArray,
     column_scale: FloatArray | None = None,
@@ -176,11 +184,76 @@ def segmented(
     non-zero entry (exact). Runs closer than ``merge_gap`` columns are merged (a large value: one run
     per row, from its first to its last kept column).
     """
-    m = np.asarray(matrix, dtype=float)
-    scaled = np.abs(m) if column_scale is None else np.abs(m) * np.asarray(column_scale)[None, :]
-    row_max = scaled.max(axis=1, initial=0.0)[:, None]
-    keep = (scaled > tolerance * row_max) & (m != 0.0)
+    m, keep = _kept(matrix, column_scale, tolerance)
     return Segmented(m, keep, merge_gap=merge_gap)
+
+
+# ---------------------------------------------------------------------------------------------------
+# Column-banded matrices: the step product as column updates (axpy) instead of row dot products.
+#
+# A row dot product ends in a dependent chain of additions and a horizontal sum per row; updating the
+# output by BAND_GROUP columns at a time keeps every multiply-add independent and reads each stored
+# coefficient once, so the product runs at the rate the machine streams the matrix from L2. Rows
+# ordered like the columns (the states in their w order) keep each group's rows one short band.
+
+BandArrays = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+#: Columns per group of :func:`band_matvec_plus` (one pass over the group's band of the output).
+BAND_GROUP = 4
+#: A group's band starts at a multiple of this many rows (whole vectors of the output).
+BAND_ALIGN = 8
+
+
+class ColumnBands:
+    """A matrix stored by groups of :data:`BAND_GROUP` columns, each with the band of rows it touches.
+
+    Attributes: ``values`` (groups · BAND_GROUP, rows), the transposed matrix padded with zero columns,
+    ``start`` / ``end`` (groups) the band [start, end) of rows where a column of the group has a kept
+    entry; ``shape`` of the matrix. ``out = M x`` costs Σ (end − start) · BAND_GROUP multiply-adds and
+    reads x at groups · BAND_GROUP positions (x is padded to that length).
+    """
+
+    def __init__(self, matrix: FloatArray, keep: np.ndarray) -> None:
+        rows, cols = matrix.shape
+        groups = -(-cols // BAND_GROUP)
+        self.values = np.zeros((groups * BAND_GROUP, rows))
+        self.values[:cols] = np.where(keep, matrix, 0.0).T
+        touched = np.zeros((groups * BAND_GROUP, rows), dtype=bool)
+        touched[:cols] = keep.T
+        self.start = np.zeros(groups, dtype=np.int64)
+        self.end = np.zeros(groups, dtype=np.int64)
+        for g in range(groups):
+            hit = np.flatnonzero(touched[g * BAND_GROUP : (g + 1) * BAND_GROUP].any(axis=0))
+            if hit.size:
+                self.start[g] = hit[0] - hit[0] % BAND_ALIGN
+                self.end[g] = hit[-1] + 1
+        self.shape = (rows, cols)
+
+    @property
+    def stored(self) -> int:
+        """Multiply-adds of one product (the bands' entries)."""
+        return int(((self.end - self.start) * BAND_GROUP).sum())
+
+    @property
+    def width(self) -> int:
+        """Length of the (padded) vector the product reads."""
+        return int(self.values.shape[0])
+
+    def arrays(self) -> BandArrays:
+        """(values, start, end) for the compiled product :func:`band_matvec_plus`."""
+        return self.values, self.start, self.end
+
+    def dense(self) -> FloatArray:
+        """The stored matrix as a dense array (dropped entries are zero)."""
+        return np.ascontiguousarray(self.values[: self.shape[1]].T)
+
+
+def banded(
+    matrix: FloatArray, column_scale: FloatArray | None = None, *, tolerance: float = DROP_TOLERANCE
+) -> ColumnBands:
+    """Column-banded form of ``matrix`` keeping the entries :func:`segmented` keeps (same rule)."""
+    m, keep = _kept(matrix, column_scale, tolerance)
+    return ColumnBands(m, keep)
 
 
 def balanced_scale(square: FloatArray) -> FloatArray:
@@ -208,17 +281,16 @@ def seg_matvec(matrix: SegArrays, x: FloatArray, out: FloatArray) -> None:  # pr
 
 
 @njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
-def seg_matvec_plus(matrix: SegArrays, x: FloatArray, add: FloatArray, out: FloatArray) -> None:  # pragma: no cover
-    """out = M x + ``add`` for a row-segmented M (:func:`seg_matvec` with a precomputed term)."""
-    row_ptr, col, off, length, values = matrix
-    for i in range(row_ptr.shape[0] - 1):
-        s = 0.0
-        for r in range(row_ptr[i], row_ptr[i + 1]):
-            o = np.uint64(off[r])
-            c = np.uint64(col[r])
-            for t in range(np.uint64(length[r])):
-                s += values[o + t] * x[c + t]
-        out[i] = s + add[i]
+def band_matvec_plus(matrix: BandArrays, x: FloatArray, add: FloatArray, out: FloatArray) -> None:  # pragma: no cover
+    """out = M x + ``add`` for a column-banded M (``matrix`` = :meth:`ColumnBands.arrays`; x of its width)."""
+    values, start, end = matrix
+    for i in range(out.shape[0]):
+        out[i] = add[i]
+    for g in range(start.shape[0]):
+        j = 4 * g  # BAND_GROUP columns per pass
+        x0, x1, x2, x3 = x[j], x[j + 1], x[j + 2], x[j + 3]
+        for i in range(np.uint64(start[g]), np.uint64(end[g])):  # unsigned: no wrap-around test, vectorises
+            out[i] += values[j, i] * x0 + values[j + 1, i] * x1 + values[j + 2, i] * x2 + values[j + 3, i] * x3
 
 
 #: Steps per block of the loads' drive G0 u_k + G1 u_{k+1}, computed ahead by two BLAS products
@@ -272,11 +344,12 @@ def device_state0(n_rec: int, level0: FloatArray, ctrl_state0: FloatArray) -> Fl
 
 @njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
 def nonlinear_kernel(
-    step: SegArrays,
+    step: BandArrays,
+    row_state: np.ndarray,
     layout: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     read_index: np.ndarray,
     read: SegArrays,
-    ctrl: SegArrays,
+    ctrl: BandArrays,
     u: FloatArray,
     load_t: tuple[FloatArray, FloatArray],
     s0: FloatArray,
@@ -312,6 +385,9 @@ def nonlinear_kernel(
         F_k = friction(F_act, ẋ_c) + bumpers(x_c, ẋ_c)       (held over the step)
         s_{k+1} = ``step`` w_k + d_k = Φ s_k + Γ_f F_k + G0 u_k + G1 u_{k+1}   (exact: FOH loads, ZOH forces)
 
+    ``step`` is column-banded (:class:`ColumnBands`); its row r is the state ``row_state[r]`` (the states in
+    their w order, so that each group of columns touches one short band of rows).
+
     The drive d_k = G0 u_k + G1 u_{k+1} of the loads does not depend on the state: with ``load_t`` =
     (G0ᵀ, G1ᵀ) ((m, N) in loop coordinates) it is computed ahead for blocks of :data:`DRIVE_BLOCK` steps with
     two BLAS products and ``step`` holds only the state and force columns of w (the u_k positions of w are
@@ -333,16 +409,20 @@ def nonlinear_kernel(
     n_s = s0.shape[1]
     nc = forces.shape[2]
     state_pos, force_pos, u0_pos, u1_pos = layout
-    w = np.zeros(n_s + nc + 2 * m)
+    w = np.zeros(max(n_s + nc + 2 * m, step[0].shape[0]))  # ≥ the step's (padded) width
+    t = np.empty(n_s)  # the product's rows (states in row_state order)
+    no_drive = np.zeros(n_s)
     y = np.empty(2 * nc)
-    q = np.zeros(max(ctrl[0].shape[0] - 1, nc))
+    q = np.zeros(max(ctrl[0].shape[1], nc))
+    no_q = np.zeros(q.shape[0])
+    s_pad = np.zeros(max(n_s, ctrl[0].shape[0]))  # s_k, padded to the read-out's width
     z = np.empty(nc)
     level = np.empty(nc)
     v_imp = np.empty(nc)
     xc = y[:nc]
     vc = y[nc:]
     gather = read_index.shape[0] > 0
-    control = ctrl[0].shape[0] > 1
+    control = ctrl[0].shape[1] > 0
     lqg = kind == dkn.KIND_CLIPPED_LQG
     n_hat = obs_phi.shape[0]
     ny = meas[0].shape[0] - 1
@@ -363,6 +443,7 @@ def nonlinear_kernel(
         w[:] = 0.0
         for i in range(n_s):
             w[state_pos[i]] = s0[b, i]
+            s_pad[i] = s0[b, i]
         states[b, 0] = s0[b]
         block_start = block_end = 0
         for k in range(nt):
@@ -378,7 +459,7 @@ def nonlinear_kernel(
             else:
                 seg_matvec(read, sk, y)
             if control:
-                seg_matvec(ctrl, sk, q)
+                band_matvec_plus(ctrl, s_pad, no_q, q)
             fk = forces[b, k]
             if lqg:  # F_req = −G_f X̂ and the estimated ẋ_c
                 for j in range(nc):
@@ -416,12 +497,12 @@ def nonlinear_kernel(
                 for i in range(n_hat):
                     cstate[i] = x_next[i]
             sn = states[b, k + 1]
-            if m_drive > 0:
-                seg_matvec_plus(step, w, drive[k - block_start], sn)
-            else:
-                seg_matvec(step, w, sn)
-            for i in range(n_s):
-                w[state_pos[i]] = sn[i]
+            band_matvec_plus(step, w, drive[k - block_start] if m_drive > 0 else no_drive, t)
+            for r in range(n_s):
+                i = row_state[r]
+                sn[i] = t[r]
+                s_pad[i] = t[r]
+                w[state_pos[i]] = t[r]
 
 
 def lockstep_group(n_rec: int) -> int:

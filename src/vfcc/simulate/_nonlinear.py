@@ -25,9 +25,10 @@ is its plain-numpy twin (physical coordinates, dense products, all records advan
 compiled loop changes the round-off, and why that is harmless (checked by
 ``tests/simulate/test_kernel_regression.py`` on every paper case: peaks within 1e-6 relative):
 
-- the products are row-segmented and reordered (:func:`_loop_maps`): entries of Φ, Γ_f and the
+- the products are sparse and reordered (:func:`_loop_maps`): entries of Φ, Γ_f and the
   LQR gain below 1e-19 of their row's largest (in balanced units) are dropped — far below the 1e-14
-  round-off of the dense sums — and the sums are reassociated (vectorised);
+  round-off of the dense sums — and the sums are reassociated (vectorised): the step is summed by
+  groups of four columns (:class:`vfcc.simulate._kernels.ColumnBands`), the read-outs row by row;
 - with several inputs (:data:`DRIVE_MIN_INPUTS`: wind, blast) the loads' drive G0 u_k + G1 u_{k+1} (it
   does not depend on the state) is computed ahead in blocks of steps by BLAS (dense, nothing dropped) and
   added to the step product: the sum Φ s + Γ_f F + drive is
@@ -208,7 +209,8 @@ class _LoopMaps:
     """The constant maps of the compiled loop for one discrete model and input set (see
     :func:`vfcc.simulate._kernels.nonlinear_kernel`)."""
 
-    step: _kernels.Segmented  # s_{k+1} = step · w_k + G0 u_k + G1 u_{k+1} (step: the state and force columns)
+    step: _kernels.ColumnBands  # s_{k+1} = step · w_k + G0 u_k + G1 u_{k+1} (step: the state and force columns)
+    row_state: np.ndarray  # the state of each row of step (and of each column of load_t)
     load_t: tuple[FloatArray, FloatArray]  # (G0ᵀ, G1ᵀ) of the active inputs in loop coordinates, (m, N)
     step_t: FloatArray  # the dense step over w, transposed (physical coordinates; lockstep groups), else empty
     layout: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # positions in w of s, F, u_k, u_{k+1}
@@ -217,16 +219,16 @@ class _LoopMaps:
     to_loop: FloatArray  # X = to_loop · s (identity or the modal T)
     state_scale: FloatArray  # typical magnitude of each physical state (for dropping entries)
     size: int  # length of w
-    controllers: dict[int, tuple[Controller, _kernels.Segmented, FloatArray, FloatArray]] = field(
+    controllers: dict[int, tuple[Controller, _kernels.ColumnBands, FloatArray, FloatArray]] = field(
         default_factory=dict
     )
 
-    def on_state(self, matrix: FloatArray) -> _kernels.Segmented:
-        """A read-out ``matrix`` · X (r × 6n) as a row-segmented map of the loop state s."""
+    def on_state(self, matrix: FloatArray) -> _kernels.ColumnBands:
+        """A read-out ``matrix`` · X (r × 6n) as a column-banded map of the loop state s."""
         q = matrix @ self.to_loop
         if self.read_index.size == 0:  # modal: exact
-            return _kernels.segmented(q, tolerance=0.0, merge_gap=10**9)
-        return _kernels.segmented(q, self.state_scale, merge_gap=10**9)
+            return _kernels.banded(q, tolerance=0.0)
+        return _kernels.banded(q, self.state_scale)
 
 
 def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | None, n: int, nc: int) -> _LoopMaps:
@@ -268,7 +270,8 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         w_scale = np.empty(size)
         w_scale[position] = scale
         cols = coupled if drive else size  # with a drive, the load columns are in load_t
-        step = _kernels.segmented(step_dense[:, :cols], w_scale[:cols], merge_gap=16)
+        row_state = np.argsort(position[:n_s])  # rows ordered like their states in w: short column bands
+        step = _kernels.banded(step_dense[row_state, :cols], w_scale[:cols])
         load_rows = np.eye(n_s)
         read_index = np.concatenate([n + np.arange(nc), 4 * n + np.arange(nc)]).astype(np.int64)
         read = _kernels.segmented(np.zeros((0, n_s)))
@@ -281,7 +284,8 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         for p, i in enumerate(form.single_index):
             d[i, i] = form.single_coef[p]
         position = np.arange(size, dtype=np.int64)
-        step = _kernels.segmented(np.hstack([d, form.T_inv @ (discrete.Gf if drive else inputs)]), tolerance=0.0)
+        row_state = np.arange(n_s)
+        step = _kernels.banded(np.hstack([d, form.T_inv @ (discrete.Gf if drive else inputs)]), tolerance=0.0)
         load_rows = form.T_inv
         read_index = np.zeros(0, dtype=np.int64)
         read = _kernels.segmented(select @ form.T, tolerance=0.0)
@@ -294,19 +298,20 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         np.ascontiguousarray(position[n_s + nc + m :]),
     )
     if drive:
-        load_t = (np.ascontiguousarray((load_rows @ discrete.G0[:, active]).T),
-                  np.ascontiguousarray((load_rows @ discrete.G1[:, active]).T))  # fmt: skip
+        load_t = (np.ascontiguousarray((load_rows @ discrete.G0[:, active])[row_state].T),
+                  np.ascontiguousarray((load_rows @ discrete.G1[:, active])[row_state].T))  # fmt: skip
     else:
         load_t = (np.zeros((0, n_s)), np.zeros((0, n_s)))
-    out = _LoopMaps(step, load_t, step_t, layout, read_index, read, to_loop, state_scale, size)
+    row_state = np.ascontiguousarray(row_state, dtype=np.int64)
+    out = _LoopMaps(step, row_state, load_t, step_t, layout, read_index, read, to_loop, state_scale, size)
     discrete._cache[key] = out
     return out
 
 
 def _controller_maps(
     maps: _LoopMaps, controller: Controller, n_states: int
-) -> tuple[_kernels.Segmented, FloatArray, FloatArray]:
-    """:func:`controller_arrays` with the read-out as a segmented map of the loop state (memoised on
+) -> tuple[_kernels.ColumnBands, FloatArray, FloatArray]:
+    """:func:`controller_arrays` with the read-out as a column-banded map of the loop state (memoised on
     ``maps`` per controller object)."""
     cached = maps.controllers.get(id(controller))
     if cached is None or cached[0] is not controller:
@@ -404,7 +409,7 @@ def simulate_devices_compiled(
 
     def run(b0: int, b1: int) -> None:
         _kernels.nonlinear_kernel(
-            maps.step.arrays(), maps.layout, maps.read_index, maps.read.arrays(), ctrl.arrays(),
+            maps.step.arrays(), maps.row_state, maps.layout, maps.read_index, maps.read.arrays(), ctrl.arrays(),
             u[b0:b1], maps.load_t, s0[b0:b1], controller.code, params, device_state[b0:b1],
             est.phi, est.gamma, meas.arrays(), est.noise[b0:b1], 4 * n,
             nodes, decay, bump, has_b, limits, discrete.dt,
