@@ -8,11 +8,12 @@ The sac20 ON and LQR stepping loops (60 s at dt = 5 ms, 12 000 steps; see ``benc
 most of their time in two products per step: the exact step s_{k+1} = [Φ | Γ_f | G0 | G1] w_k and, for
 LQR, the gain read-out F_req = −G_f X_k. This benchmark times, in the same run and on the same data:
 
-- the step product 12 000 times in three forms: vfcc's row-segmented product (``seg_matvec``, the one the
-  loop uses), a dense compiled row-dot product of the full matrix, and BLAS ``dgemv`` called from
-  compiled code (``np.dot`` inside numba; OpenBLAS on one thread). The fastest of the three is the
-  machine's ceiling for that product;
-- the LQR gain product (40 × 120) 12 000 times, segmented and BLAS;
+- the step product 12 000 times in five forms: vfcc's column-banded product (``band_matvec_plus``, the one
+  the loop uses), the row-segmented product of the same entries (``seg_matvec``, the loop's form before),
+  a dense compiled row-dot product of the full matrix, and BLAS ``dgemv`` called from compiled code
+  (``np.dot`` inside numba; OpenBLAS on one thread) on the matrix stored by rows and by columns. The
+  fastest is the machine's ceiling for that product;
+- the LQR gain product (40 × 120) 12 000 times, column-banded (the loop's), row-segmented and BLAS;
 - the whole loop (``simulate_devices_compiled``, one thread) for ON and LQR;
 - the step product on one thread, then on two threads at once (one copy of the data each): the
   throughput ratio is the most two cores give this kind of work on this machine.
@@ -59,6 +60,17 @@ def _repeat_segmented(matrix: sk.SegArrays, w: np.ndarray, out: np.ndarray, step
     for _ in range(steps):
         sk.seg_matvec(matrix, w, out)
         acc += out[0]  # keeps the products live
+    return acc
+
+
+@njit(nogil=True, fastmath=_FASTMATH, error_model="numpy")
+def _repeat_banded(
+    matrix: sk.BandArrays, w: np.ndarray, add: np.ndarray, out: np.ndarray, steps: int
+) -> float:  # pragma: no cover
+    acc = 0.0
+    for _ in range(steps):
+        sk.band_matvec_plus(matrix, w, add, out)
+        acc += out[0]
     return acc
 
 
@@ -120,16 +132,28 @@ def main() -> None:
     maps = _loop_maps(disc, active, None, model.n, model.n_nodes)
     gain, _, _ = _controller_maps(maps, setups["lqr"].controller, 6 * model.n)
     step_dense = np.ascontiguousarray(maps.step.dense())
+    step_rows = sk.segmented(step_dense, tolerance=0.0, merge_gap=16)  # the same entries, row runs
     gain_dense = np.ascontiguousarray(gain.dense())
+    step_f = np.asfortranarray(step_dense)
     rng = np.random.default_rng(1)
-    w = rng.standard_normal(maps.size)
+    w = rng.standard_normal(max(maps.size, maps.step.width))
+    w[step_dense.shape[1] :] = 0.0
+    no_drive = np.zeros(step_dense.shape[0])
     x = rng.standard_normal(6 * model.n)
     out_s, out_g = np.empty(step_dense.shape[0]), np.empty(gain_dense.shape[0])
+    gain_rows = sk.segmented(gain_dense, tolerance=0.0, merge_gap=10**9)
+    x_pad, no_gain = np.zeros(gain.width), np.zeros(gain_dense.shape[0])
+    x_pad[: x.size] = x
     products: dict[str, tuple[Callable[[], object], int]] = {
-        "step segmented": (lambda: _repeat_segmented(maps.step.arrays(), w, out_s, STEPS), maps.step.stored),
-        "step dense compiled": (lambda: _repeat_dense(step_dense, w, out_s, STEPS), step_dense.size),
-        "step BLAS dgemv": (lambda: _repeat_blas(step_dense, w, STEPS), step_dense.size),
-        "gain segmented": (lambda: _repeat_segmented(gain.arrays(), x, out_g, STEPS), gain.stored),
+        "step column-banded": (lambda: _repeat_banded(maps.step.arrays(), w, no_drive, out_s, STEPS),
+                               maps.step.stored),
+        "step segmented": (lambda: _repeat_segmented(step_rows.arrays(), w, out_s, STEPS), step_rows.stored),
+        "step dense compiled": (lambda: _repeat_dense(step_dense, w[: step_dense.shape[1]], out_s, STEPS),
+                                step_dense.size),
+        "step BLAS dgemv": (lambda: _repeat_blas(step_dense, w[: step_dense.shape[1]], STEPS), step_dense.size),
+        "step BLAS dgemv, by columns": (lambda: _repeat_blas(step_f, w[: step_dense.shape[1]], STEPS), step_dense.size),
+        "gain column-banded": (lambda: _repeat_banded(gain.arrays(), x_pad, no_gain, out_g, STEPS), gain.stored),
+        "gain segmented": (lambda: _repeat_segmented(gain_rows.arrays(), x, out_g, STEPS), gain_rows.stored),
         "gain BLAS dgemv": (lambda: _repeat_blas(gain_dense, x, STEPS), gain_dense.size),
     }
     inputs = np.zeros((1, STEPS, n_inputs))
@@ -154,7 +178,7 @@ def main() -> None:
         t = record.best(f"{label} (cpu)")
         record.result(f"{label}: multiply-adds per step", macs)
         record.result(f"{label}: GMAC/s", macs * STEPS / t / 1e9)
-        print(f"{label:22s} {1e3 * t:7.1f} ms for {STEPS} products of {macs} MAC: {macs * STEPS / t / 1e9:5.2f} GMAC/s")
+        print(f"{label:28s} {1e3 * t:7.1f} ms for {STEPS} products of {macs} MAC: {macs * STEPS / t / 1e9:5.2f} GMAC/s")
     step_floor = min(record.best(f"{k} (cpu)") for k in products if k.startswith("step"))
     gain_floor = min(record.best(f"{k} (cpu)") for k in products if k.startswith("gain"))
     floors = {"on loop": (step_floor, 0.030), "lqr loop": (step_floor + gain_floor, 0.035)}
@@ -165,14 +189,15 @@ def main() -> None:
         record.ratio(f"{label} floor of the products / goal", floor / goal, "< 1 for the goal to be reachable")
         record.ratio(f"{label} measured / floor", t / floor, "")
         print(f"{label}: {1e3 * t:6.1f} ms; products alone: {1e3 * floor:6.1f} ms; goal {1e3 * goal:.0f} ms")
-    twin = (maps.step.arrays(), w.copy(), out_s.copy())
-    alone = lambda: _repeat_segmented(*twin, STEPS)  # noqa: E731
+    twin = (maps.step.arrays(), w.copy(), no_drive, out_s.copy())
+    alone = lambda: _repeat_banded(*twin, STEPS)  # noqa: E731
     for _ in range(args.repeat):  # interleaved: one thread, then two at once (wall time both)
         t0 = time.perf_counter()
         alone()
-        record.time("step segmented, 1 thread (wall)", time.perf_counter() - t0)
-        record.time("step segmented, 2 threads at once (wall)", _two_threads(alone, 1))
-    one, pair = record.best("step segmented, 1 thread (wall)"), record.best("step segmented, 2 threads at once (wall)")
+        record.time("step column-banded, 1 thread (wall)", time.perf_counter() - t0)
+        record.time("step column-banded, 2 threads at once (wall)", _two_threads(alone, 1))
+    one = record.best("step column-banded, 1 thread (wall)")
+    pair = record.best("step column-banded, 2 threads at once (wall)")
     record.ratio("2 threads / 1 thread throughput, step product", 2.0 * one / pair, ">= 1.8 (issue 12 batch goal)")
     print(f"two threads at once: {1e3 * pair:.1f} ms for 2 x {STEPS} products vs {1e3 * one:.1f} ms for one: "
           f"{2.0 * one / pair:.2f}x the throughput")
