@@ -2,7 +2,7 @@
 
 Run on demand (not a test)::
 
-    python benchmarks/bench_nonlinear.py [--records DIR] [--repeat 5]
+    python benchmarks/bench_nonlinear.py [--records DIR] [--repeat 5] [--reference-src OLD/src]
 
 The vfcc runs are the paper's passive-on and semi-active cases (:func:`vfcc.control.cases.paper_case`
 ``"sac20", "on" | "lqr"``: LuGre friction at Table 2's F_cp on all 40 nodes, rubber bumpers, clipped
@@ -11,6 +11,8 @@ folder is absent). Timed in the same run, interleaved:
 
 - ``loop``: the compiled stepping loop alone (one thread), today's and the frozen pre-issue-12 kernel
   (``legacy_kernels.py``) on the same inputs — their results are compared too;
+- ``loop`` of another checkout (``--reference-src OLD/src``): the same loops of that code in a fresh
+  process per round on the same inputs, its rounds interleaved with this tree's (reference / this);
 - ``simulate``: the whole public call (exact discretisation, stepping, xarray Dataset with the device
   variables; with and without the energy histories);
 - OpenSeesPy, what an engineer would use instead for the ON case: the same structure with every
@@ -29,6 +31,8 @@ import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -48,6 +52,45 @@ from vfcc.simulate import Excitation, discretize, simulate
 from vfcc.simulate._nonlinear import simulate_devices_compiled
 
 DT, DURATION, SCALE = 0.005, 60.0, 1.64  # Table 1 scale factor of EQ5 for the 20-story building
+
+#: The reference checkout's loops, run by ``python -c`` with its src/ first on the path: argv = ground motion
+#: (.npy), dt, repeats; prints {case: [cpu seconds of each repeat]} after one warm-up run per case.
+_REFERENCE_LOOPS = """
+import json, sys, time
+import numpy as np
+from vfcc.control.cases import paper_case
+from vfcc.simulate import discretize
+from vfcc.simulate._nonlinear import simulate_devices_compiled
+ag, dt, repeats = np.load(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
+out = {}
+for case in ("on", "lqr"):
+    s = paper_case("sac20", case)
+    n = s.model.n
+    inputs = np.zeros((1, ag.size, 1 + 3 * n))
+    inputs[0, :, 0] = ag
+    active = np.zeros(inputs.shape[2], dtype=bool)
+    active[0] = True
+    disc = discretize(s.model.state_space(), dt, active_inputs=active, include_devices=True)
+    loop = (s.model, disc, inputs, np.zeros((1, 6 * n)), s.devices, s.controller)
+    simulate_devices_compiled(*loop, threads=1)
+    out[case] = []
+    for _ in range(repeats):
+        t0 = time.thread_time()
+        simulate_devices_compiled(*loop, threads=1)
+        out[case].append(time.thread_time() - t0)
+print(json.dumps(out))
+"""
+
+
+def reference_loops(src: Path, ag: np.ndarray, repeats: int) -> dict[str, list[float]]:
+    """CPU seconds of the sac20 ON and LQR loops of the checkout ``src`` (fresh process, ``repeats`` each)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "ag.npy"
+        np.save(path, ag)
+        env = {**os.environ, "PYTHONPATH": str(src)}
+        done = subprocess.run([sys.executable, "-c", _REFERENCE_LOOPS, str(path), str(DT), str(repeats)],
+                              capture_output=True, text=True, env=env, check=True)  # fmt: skip
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def opensees_friction(setup: CaseSetup, ag: np.ndarray, dt: float) -> tuple[dict[str, float], float]:
@@ -107,6 +150,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=formatter)
     parser.add_argument("--records", type=Path, default=DEFAULT_RECORDS)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--reference-src", type=Path, default=None, help="src/ of the code to compare the loop with")
     args = parser.parse_args()
 
     ag, label = ground_motion(args.records if args.records.exists() else None, DT, DURATION)
@@ -114,6 +158,7 @@ def main() -> None:
     exc = Excitation(dt=DT, ground_acceleration=ag, name="bench")
     record = Record("bench_nonlinear", "sac20 ON/LQR 60 s at 5 ms: vfcc loop (new, pre-issue) and simulate vs OpenSees")
     record.result("record", f"{label} x {SCALE}")
+    record.result("reference src", None if args.reference_src is None else str(args.reference_src))
     setups = {case: paper_case("sac20", case) for case in ("on", "lqr")}
     model = setups["on"].model
     print(f"model: sac20 + cladding ({model.n_dof} DOF, {2 * model.n_dof} states), 40 LuGre connections")
@@ -161,6 +206,10 @@ def main() -> None:
                 t0 = time.perf_counter()
                 simulate(s.model, exc, devices=s.devices, controller=s.controller, energy=energy)
                 record.time(f"{case} simulate{'' if energy else ' energy=False'}", time.perf_counter() - t0)
+        if args.reference_src is not None:
+            for case, times in reference_loops(args.reference_src, ag, 3).items():
+                for t in times:
+                    record.time(f"{case} loop reference (cpu)", t)
         if opensees:
             try:
                 peaks, t = opensees_friction(setups["on"], ag, DT)
@@ -177,6 +226,11 @@ def main() -> None:
         t_sim, t_sim_ne = record.best(f"{case} simulate"), record.best(f"{case} simulate energy=False")
         record.ratio(f"{case} loop pre-issue / new (wall)", t_old / t_new)
         record.ratio(f"{case} loop pre-issue / new (cpu)", c_old / c_new)
+        if args.reference_src is not None:
+            c_ref = record.best(f"{case} loop reference (cpu)")
+            record.ratio(f"{case} loop reference / new (cpu)", c_ref / c_new)
+            print(f"vfcc {case:3s}: loop cpu {1e3 * c_new:7.1f} ms, reference {1e3 * c_ref:7.1f} ms "
+                  f"({c_ref / c_new:4.2f}x)")
         print(
             f"vfcc {case:3s}: loop {1e3 * t_new:7.1f} ms (pre-issue {1e3 * t_old:7.1f} ms, {t_old / t_new:4.2f}x; "
             f"cpu {c_old / c_new:4.2f}x); simulate {1e3 * t_sim:7.1f} ms, energy=False {1e3 * t_sim_ne:7.1f} ms"
