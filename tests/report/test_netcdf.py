@@ -121,3 +121,60 @@ def test_an_interrupted_history_writer_leaves_only_whole_files(blast_history: xr
     for path in tmp_path.glob("*.nc"):
         np.testing.assert_allclose(read_history(path)["drift_ratio"].values, drift, rtol=1e-6,
                                    atol=1e-6 * float(np.abs(drift).max()))  # fmt: skip
+
+
+@pytest.mark.parametrize("precision", ["double", "single"])
+def test_read_back_by_xarray_equals_the_dataset_in_memory(
+    blast_history: xr.Dataset, tmp_path: Path, precision: str
+) -> None:
+    """Every variable, coordinate and attribute comes back through xarray's own reader: values
+    bit-identical (float data as the stored precision), dims, coordinates (the ``coordinates`` attribute)."""
+    path = write_history(blast_history, tmp_path / "h.nc", precision=precision)  # type: ignore[arg-type]
+    with xr.open_dataset(path, decode_times=False) as back:
+        back = back.load()
+    assert set(back.variables) == set(blast_history.variables)
+    assert set(back.coords) == set(blast_history.coords) and set(back.data_vars) == set(blast_history.data_vars)
+    single = precision == "single"
+    for name, var in blast_history.variables.items():
+        read = back[name].variable
+        assert read.dims == var.dims, name
+        expected = var.values
+        if single and name in blast_history.data_vars and var.dtype.kind == "f":
+            expected = expected.astype(np.float32)
+        if var.dtype.kind in "iu":
+            assert read.dtype == np.int32, name
+        np.testing.assert_array_equal(read.values, expected, strict=var.dtype.kind in "f" and name != "time")
+        for key, value in var.attrs.items():
+            if (name, key) != ("time", "units"):  # CF time units on disk (read_history gives back "s")
+                assert read.attrs[key] == value, (name, key)
+        assert read.attrs["long_name"], name
+    for key, value in blast_history.attrs.items():
+        assert back.attrs[key] == value, key
+    assert back["time"].attrs["units"] == "seconds since 1970-01-01 00:00:00"
+    assert back["drift_ratio"].encoding["zlib"] and back["drift_ratio"].encoding["shuffle"]
+
+
+def test_flags_strings_and_a_coordinate_of_no_variable_read_back(tmp_path: Path) -> None:
+    """A boolean variable (int8 flags), strings per record, a coordinate no data variable has (the global
+    ``coordinates`` attribute) and decimation, read back by xarray."""
+    t = np.arange(11) * 0.1
+    ds = xr.Dataset(
+        {"drift_ratio": (("record", "time"), np.arange(22.0).reshape(2, 11), {"units": "1"}),
+         "exceeded": (("record", "time"), np.arange(22).reshape(2, 11) % 3 == 0)},
+        coords={"record": ["a", "bb"], "time": t, "status": ("record", np.array(["ok", "capped"], dtype=object)),
+                "band": ("band", [1, 2, 3]), "band_edge": ("band", [0.5, 1.5, 2.5])},
+        attrs={"dt": 0.1, "flagged": True},
+    )  # fmt: skip
+    path = write_history(ds, tmp_path / "x.nc", decimate=0.2)
+    with xr.open_dataset(path, decode_times=False) as back:
+        back = back.load()
+    np.testing.assert_array_equal(back["drift_ratio"].values, ds["drift_ratio"].values[:, ::2])
+    np.testing.assert_array_equal(back["exceeded"].values, ds["exceeded"].values[:, ::2].astype(np.int8))
+    assert back["exceeded"].attrs["flag_meanings"] == "false true"
+    assert list(back["record"].values) == ["a", "bb"] and list(back["status"].values) == ["ok", "capped"]
+    assert {"status", "band_edge"} <= set(back.coords)
+    np.testing.assert_array_equal(back["band_edge"].values, [0.5, 1.5, 2.5])
+    assert back.attrs["flagged"] == "true" and back.attrs["decimation_step"] == 2
+    with netCDF4.Dataset(path) as nc:
+        assert nc.getncattr("coordinates") == "band_edge"
+        assert nc["drift_ratio"].getncattr("coordinates") == "status"

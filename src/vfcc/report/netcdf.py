@@ -25,20 +25,22 @@ import subprocess
 import sys
 import threading
 import traceback
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, Literal
+from typing import IO, TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import xarray as xr
 
 from vfcc._validation import positive_float
 from vfcc._version import __version__
 from vfcc.errors import InvalidInputError
 
-from ._pipes import close, receive, send
+from ._pipes import close, pack, receive, send, write
 from .provenance import Provenance
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 #: CF units of the time coordinate; the epoch stands for the start of the excitation (nominal).
 TIME_UNITS = "seconds since 1970-01-01 00:00:00"
@@ -78,24 +80,34 @@ ZLIB_LEVEL = 1
 
 #: Held around every netCDF file this module writes or reads: the HDF5 library beneath netCDF4 is not
 #: thread-safe, and two threads writing files at once crash the process (seen with ``vfcc reproduce`` on
-#: threads); xarray's own locks do not cover a whole ``to_netcdf``.
+#: threads); xarray's own locks do not cover a whole file.
 NETCDF_LOCK = threading.Lock()
+
+#: One variable of a Dataset as plain data (numpy and built-in types only: what the helper receives):
+#: name, dimensions, values, attributes, and whether it is a coordinate.
+PlainVariable = tuple[str, tuple[str, ...], np.ndarray, dict[str, Any], bool]
 
 
 def decimate_history(ds: xr.Dataset, sampling: float) -> xr.Dataset:
     """Every k-th time step, k = round(sampling / dt) (at least 1); ``sampling`` [s]."""
-    step_out = positive_float("decimate", sampling, unit="s")
-    dt = float(ds.attrs.get("dt", _time_step(ds)))
-    k = max(1, round(step_out / dt))
+    k, attrs = _decimation(ds.attrs, np.asarray(ds["time"].values), sampling)
     out = ds.isel(time=slice(None, None, k))
     out.attrs.update(ds.attrs)
-    out.attrs["decimation_step"] = int(k)
-    out.attrs["history_dt"] = float(k * dt)
+    out.attrs.update(attrs)
     return out
 
 
-def _time_step(ds: xr.Dataset) -> float:
-    t = np.asarray(ds["time"].values, dtype=float)
+def _decimation(attrs: Mapping[str, Any], time: np.ndarray, sampling: float) -> tuple[int, dict[str, Any]]:
+    """The step k of :func:`decimate_history` and the attributes it sets (``decimation_step``,
+    ``history_dt`` [s]), from the Dataset's attributes (``dt`` [s]) or its ``time`` [s]."""
+    step_out = positive_float("decimate", sampling, unit="s")
+    dt = float(attrs.get("dt", _time_step(time)))
+    k = max(1, round(step_out / dt))
+    return k, {"decimation_step": int(k), "history_dt": float(k * dt)}
+
+
+def _time_step(time: np.ndarray) -> float:
+    t = np.asarray(time, dtype=float)
     return float(t[1] - t[0]) if t.size > 1 else 1.0
 
 
@@ -131,22 +143,67 @@ def write_history(
         CF ``title``; default from the building and the excitation.
     attrs:
         Further global attributes (numbers get ``<name>_units`` from :data:`ATTRIBUTE_UNITS`).
+
+    Notes
+    -----
+    The file is written with netCDF4 directly (no xarray encoding pass), as ``xarray.Dataset.to_netcdf``
+    wrote it before with this module's encoding: the same variables, dtypes, attributes (``_FillValue``
+    NaN on float data, ``coordinates`` naming the non-dimension coordinates), compression and chunks.
     """
+    return _write_plain(_plain(ds), path, provenance=provenance, decimate=decimate, precision=precision,
+                        title=title, attrs=attrs)  # fmt: skip
+
+
+def _plain(ds: xr.Dataset, *, copy: bool = False) -> tuple[dict[str, Any], list[PlainVariable]]:
+    """The attributes and variables of ``ds`` as plain data (the values copied when ``copy``)."""
+    coords = set(ds.coords)
+    variables = [(str(name), tuple(str(d) for d in var.dims), np.array(var.values, copy=copy),
+                  dict(var.attrs), name in coords) for name, var in ds.variables.items()]  # fmt: skip
+    return dict(ds.attrs), variables
+
+
+def _write_plain(
+    plain: tuple[Mapping[str, Any], Sequence[PlainVariable]],
+    path: str | Path,
+    *,
+    provenance: Provenance | None = None,
+    decimate: float | None = None,
+    precision: Precision = "single",
+    title: str | None = None,
+    attrs: Mapping[str, object] | None = None,
+) -> Path:
+    """:func:`write_history` of a Dataset given as :func:`_plain` data (numpy and netCDF4 only)."""
     if precision not in ("single", "double"):
         raise InvalidInputError("precision", precision, "'single' or 'double'")
-    out = ds.copy()
+    ds_attrs, variables = dict(plain[0]), list(plain[1])
     if decimate is not None:
-        out = decimate_history(out, decimate)
-    out = _cf_variables(out, np.float32 if precision == "single" else np.float64)
-    out.attrs = _global_attrs(out, provenance or Provenance.current(), title, attrs or {})
+        time = next((v[2] for v in variables if v[0] == "time"), np.zeros(0))
+        k, extra = _decimation(ds_attrs, time, decimate)
+        variables = [_every(v, k) for v in variables]
+        ds_attrs.update(extra)
+    variables = _cf_variables(variables, np.float32 if precision == "single" else np.float64)
+    record = next((v[2] for v in variables if v[0] == "record"), None)
+    global_attrs = _global_attrs(ds_attrs, record, provenance or Provenance.current(), title, attrs or {})
     target = Path(path)
     with NETCDF_LOCK:
-        out.to_netcdf(target, encoding=_encoding(out), format="NETCDF4")
+        _write_netcdf(target, variables, global_attrs)
     return target
+
+
+def _every(var: PlainVariable, k: int) -> PlainVariable:
+    """Every k-th sample of ``var`` along ``time`` (unchanged without that dimension)."""
+    name, dims, data, attrs, coord = var
+    if "time" not in dims:
+        return var
+    index = [slice(None)] * data.ndim
+    index[dims.index("time")] = slice(None, None, k)
+    return name, dims, data[tuple(index)], attrs, coord
 
 
 def read_history(path: str | Path) -> xr.Dataset:
     """Open a vfcc history file with ``time`` in plain seconds [s] (loaded into memory, file closed)."""
+    import xarray as xr
+
     with NETCDF_LOCK, xr.open_dataset(Path(path), decode_times=False) as handle:
         ds = handle.load()
     if "time" in ds.coords and "since" in str(ds["time"].attrs.get("units", "")):
@@ -154,38 +211,40 @@ def read_history(path: str | Path) -> xr.Dataset:
     return ds
 
 
-def _cf_variables(ds: xr.Dataset, dtype: type[np.floating]) -> xr.Dataset:
-    """int32 integers, ``dtype`` floats (the time coordinate stays float64), int8 flags, long_name everywhere."""
-    floats = {n: ds[n].astype(dtype) for n in ds.data_vars if np.issubdtype(ds[n].dtype, np.floating)}
-    flags = {n: ds[n].astype(np.int8) for n in ds.data_vars if np.issubdtype(ds[n].dtype, np.bool_)}
-    ints = {n: ds[n].astype(np.int32) for n in ds.variables if np.issubdtype(ds[n].dtype, np.integer)}
-    out = ds.assign({**floats, **flags, **{n: v for n, v in ints.items() if n in ds.data_vars}})
-    out = out.assign_coords({n: v for n, v in ints.items() if n in ds.coords})
-    for name, var in out.variables.items():
-        var.attrs.update(ds.variables[name].attrs)
-        var.attrs.setdefault("long_name", COORDINATE_NAMES.get(str(name), str(name).replace("_", " ")))
-        if name in flags:
-            var.attrs.setdefault("flag_values", np.array([0, 1], dtype=np.int8))
-            var.attrs.setdefault("flag_meanings", "false true")
-    if "time" in out.coords:
-        long_name = COORDINATE_NAMES["time"] + " (the epoch of the units is nominal)"
-        out["time"].attrs.update(
-            units=TIME_UNITS, standard_name="time", calendar="standard", axis="T", long_name=long_name
-        )
+def _cf_variables(variables: Sequence[PlainVariable], dtype: type[np.floating]) -> list[PlainVariable]:
+    """int32 integers, ``dtype`` float data (coordinates and time keep theirs), int8 flags, long_name
+    everywhere, the CF attributes of the time coordinate."""
+    out = []
+    for name, dims, data, attrs, coord in variables:
+        attrs = dict(attrs)
+        if data.dtype.kind == "b":
+            data = data.astype(np.int8)
+            attrs.setdefault("flag_values", np.array([0, 1], dtype=np.int8))
+            attrs.setdefault("flag_meanings", "false true")
+        elif data.dtype.kind in "iu":
+            data = data.astype(np.int32, copy=False)
+        elif data.dtype.kind == "f" and not coord:
+            data = data.astype(dtype, copy=False)
+        attrs.setdefault("long_name", COORDINATE_NAMES.get(name, name.replace("_", " ")))
+        if name == "time" and coord:
+            long_name = COORDINATE_NAMES["time"] + " (the epoch of the units is nominal)"
+            attrs.update(units=TIME_UNITS, standard_name="time", calendar="standard", axis="T", long_name=long_name)
+        out.append((name, dims, data, attrs, coord))
     return out
 
 
 def _global_attrs(
-    ds: xr.Dataset, provenance: Provenance, title: str | None, extra: Mapping[str, object]
-) -> dict[str, object]:
+    ds_attrs: Mapping[str, object], record: np.ndarray | None, provenance: Provenance, title: str | None,
+    extra: Mapping[str, object],
+) -> dict[str, object]:  # fmt: skip
     attrs: dict[str, object] = {}
-    merged: dict[str, object] = {**ds.attrs, **extra}
+    merged: dict[str, object] = {**ds_attrs, **extra}
     for key, value in merged.items():
         attrs[key] = _attr_value(value)
         if isinstance(value, int | float | np.number) and not isinstance(value, bool):
             attrs[f"{key}_units"] = ATTRIBUTE_UNITS.get(key, "1")
     building = merged.get("building", "building")
-    records = ", ".join(str(r) for r in np.atleast_1d(ds["record"].values)) if "record" in ds else ""
+    records = ", ".join(str(r) for r in np.atleast_1d(record)) if record is not None else ""
     attrs.update(provenance.netcdf_attrs())
     attrs.update(
         Conventions="CF-1.8",
@@ -206,18 +265,69 @@ def _attr_value(value: object) -> object:
     return str(value)
 
 
-def _encoding(ds: xr.Dataset) -> dict[str, dict[str, object]]:
-    enc: dict[str, dict[str, object]] = {}
-    zlib = {"zlib": True, "complevel": ZLIB_LEVEL, "shuffle": True}
-    for name in ds.variables:
-        var = ds[name]
-        if name == "time" and var.dtype.kind == "f":
-            enc[str(name)] = {"_FillValue": None, **zlib}
-        elif name in ds.coords or var.dtype.kind in "iuU":
-            enc[str(name)] = {"_FillValue": None}
+def _storage(name: str, data: np.ndarray, attrs: dict[str, Any], coord: bool) -> dict[str, Any]:
+    """``createVariable`` arguments of one variable: data and the time coordinate zlib-compressed
+    (:data:`ZLIB_LEVEL`, shuffle), NaN the fill value of float data (an ``_FillValue`` attribute wins,
+    popped from ``attrs``); other coordinates, integers and strings stored plain without ``_FillValue``."""
+    plain: dict[str, Any] = {"zlib": False, "complevel": 4, "shuffle": True, "fill_value": None}
+    zlib = {**plain, "zlib": True, "complevel": ZLIB_LEVEL}
+    if name == "time" and coord and data.dtype.kind == "f":
+        return zlib
+    if coord or data.dtype.kind in "iuUO":
+        return plain
+    default = data.dtype.type(np.nan) if data.dtype.kind == "f" else None
+    return {**zlib, "fill_value": attrs.pop("_FillValue", default)}
+
+
+def _coordinates(variables: Sequence[PlainVariable]) -> tuple[dict[str, str], str]:
+    """The CF ``coordinates`` attribute of each data variable (the non-dimension coordinates whose dims
+    it has, sorted) and the global one (those no data variable has; empty when none), as xarray sets them."""
+    coords = {name: set(dims) for name, dims, _, _, coord in variables if coord and (name,) != dims}
+    per_var: dict[str, str] = {}
+    used: set[str] = set()
+    for name, dims, _, attrs, _coord in variables:
+        if name in coords or name in dims:
+            continue
+        if "coordinates" in attrs:
+            used.update(str(attrs["coordinates"]).split())
+            continue
+        mine = sorted(c for c, c_dims in coords.items() if c_dims <= set(dims))
+        if mine:
+            per_var[name] = " ".join(mine)
+            used.update(mine)
+    return per_var, " ".join(sorted(set(coords) - used))
+
+
+def _set_attrs(target: Any, attrs: Mapping[str, Any]) -> None:
+    """netCDF attributes as xarray sets them (a list of strings as NC_STRING)."""
+    for key, value in attrs.items():
+        if isinstance(value, list | tuple) and value and all(isinstance(v, str) for v in value):
+            target.setncattr_string(key, value)
         else:
-            enc[str(name)] = dict(zlib)
-    return enc
+            target.setncattr(key, value)
+
+
+def _write_netcdf(path: Path, variables: Sequence[PlainVariable], attrs: Mapping[str, object]) -> None:
+    """Write ``variables`` (CF-ready plain data) and the global ``attrs`` as one netCDF4 file."""
+    import netCDF4
+
+    per_var, global_coords = _coordinates(variables)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as nc:
+        for _, dims, data, _, _ in variables:
+            for dim, size in zip(dims, data.shape, strict=True):
+                if dim not in nc.dimensions:
+                    nc.createDimension(dim, size)
+        _set_attrs(nc, {**attrs, **({"coordinates": global_coords} if global_coords else {})})
+        for name, dims, data, var_attrs, coord in variables:
+            var_attrs = dict(var_attrs)
+            storage = _storage(name, data, var_attrs, coord)
+            text = data.dtype.kind in "UO"
+            var = nc.createVariable(name, str if text else data.dtype, dims, **storage)
+            var.set_auto_maskandscale(False)
+            if name in per_var:
+                var_attrs["coordinates"] = per_var[name]
+            _set_attrs(var, var_attrs)
+            var[...] = data.astype(object) if text else data
 
 
 #: Suffix of a history file while a :class:`HistoryWriter` helper writes it (renamed when complete).
@@ -240,13 +350,13 @@ class HistoryWriter:
 
     The helper is a ``python -m vfcc.report.netcdf`` subprocess (not ``multiprocessing``: a script calling
     :func:`vfcc.study.runner.run_study` needs no ``__main__`` guard) fed through its stdin by one thread
-    of this process; it imports numpy, xarray and netCDF4 only (≈ 1 s of CPU and ≈ 0.1 GB to start).
+    of this process; it imports numpy and netCDF4 only (no xarray: it receives plain arrays).
     """
 
     def __init__(self) -> None:
         self._helper: subprocess.Popen[bytes] | None = None
         self._thread: threading.Thread | None = None
-        self._queue: queue.Queue[tuple[bytes, Path] | None] = queue.Queue()
+        self._queue: queue.Queue[tuple[list[bytes | memoryview], Path] | None] = queue.Queue()
         self._errors: list[BaseException] = []
 
     def __enter__(self) -> HistoryWriter:
@@ -266,12 +376,11 @@ class HistoryWriter:
         helper = self._helper
         assert helper is not None and helper.stdin is not None and helper.stdout is not None
         while (job := self._queue.get()) is not None:
-            blob, path = job
+            frames, path = job
             if self._errors:
                 continue  # the run fails anyway: write nothing more
             try:
-                helper.stdin.write(len(blob).to_bytes(8, "little") + blob)
-                helper.stdin.flush()
+                write(helper.stdin, frames)
                 status, value = receive(helper.stdout)
             except (OSError, EOFError) as exc:
                 self._errors.append(RuntimeError(f"the helper process writing {path.name} stopped "
@@ -286,6 +395,9 @@ class HistoryWriter:
     def submit(self, ds: xr.Dataset, path: str | Path, **options: Any) -> Path:
         """Queue ``write_history(ds, path, **options)`` (see :func:`write_history`); returns the path.
 
+        The variables' values are copied here (``ds`` may change afterwards) and sent to the helper as
+        raw buffers (:func:`vfcc.report._pipes.pack`), with the attributes and options pickled.
+
         Raises
         ------
         RuntimeError
@@ -295,7 +407,7 @@ class HistoryWriter:
         if self._helper is None:
             raise RuntimeError("HistoryWriter.submit outside its 'with' block")
         target = Path(path)
-        self._queue.put((pickle.dumps((ds, target, options), protocol=pickle.HIGHEST_PROTOCOL), target))
+        self._queue.put((pack((_plain(ds, copy=True), target, options)), target))
         return target
 
     def _raise_errors(self) -> None:
@@ -320,7 +432,7 @@ class HistoryWriter:
 
 
 def serve(requests: IO[bytes], replies: IO[bytes]) -> None:
-    """Helper side of :class:`HistoryWriter`: write each ``(dataset, path, options)`` request.
+    """Helper side of :class:`HistoryWriter`: write each ``(plain dataset, path, options)`` request.
 
     The file is written as ``path`` + :data:`PARTIAL_SUFFIX` and renamed to ``path`` when complete (a
     failed one is removed). Each reply is ``("ok", path)`` or ``("error", exception)``, the exception
@@ -330,12 +442,12 @@ def serve(requests: IO[bytes], replies: IO[bytes]) -> None:
 
     while True:
         try:
-            ds, path, options = receive(requests)
+            plain, path, options = receive(requests)
         except EOFError:
             return
         partial = path.with_name(path.name + PARTIAL_SUFFIX)
         try:
-            write_history(ds, partial, **options)
+            _write_plain(plain, partial, **options)
             os.replace(partial, path)
             reply: tuple[str, object] = ("ok", str(path))
         except Exception as exc:
@@ -364,9 +476,6 @@ def simulation_provenance(hazard: str, scale: float, *, command: str | None = No
 
 
 if __name__ == "__main__":  # the helper: requests on stdin, replies on the original stdout (prints go to stderr)
-    # xarray's to_netcdf asks dask for its scheduler and dask imports distributed to look for a client
-    # (≈ 0.5 s of CPU); this process never has one, so that import fails at once instead
-    sys.modules.setdefault("distributed", None)  # type: ignore[arg-type]
     _replies = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
     os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
     serve(sys.stdin.buffer, _replies)
