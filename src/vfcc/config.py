@@ -51,8 +51,10 @@ DEFAULT_TUNING_RATIO = 1.0
 
 
 class _Strict(BaseModel):
-    # a key's docstring (the string under it) is its description in the project-file reference
-    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+    # a key's docstring (the string under it) is its description in the project-file reference, read
+    # there on demand (vfcc.project_reference.attribute_docstrings): pydantic's use_attribute_docstrings
+    # would find each class's source at import, ≈ 0.3–0.6 s of every start-up
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class BuildingSection(_Strict):

@@ -87,14 +87,16 @@ SemiActiveLabel = Literal["lqr", "lqg", "bangbang", "mhf", "local"]
 
 
 class _Strict(BaseModel):
-    # a key's docstring (the string under it) is its description in the project-file reference
-    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+    # a key's docstring (the string under it) is its description in the project-file reference, read
+    # there on demand (vfcc.project_reference.attribute_docstrings): pydantic's use_attribute_docstrings
+    # would find each class's source at import, ≈ 0.3–0.6 s of every start-up
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class _Open(BaseModel):
     """A section whose extra keys are checked against a dataclass of the library (see ``_dataclass``)."""
 
-    model_config = ConfigDict(extra="allow", frozen=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="allow", frozen=True)  # docstrings as in _Strict
 
 
 class BuildingRef(_Strict):

@@ -14,14 +14,20 @@ For each key the reference gives
 - **valid**: the pydantic constraints (``gt``, ``ge``, ``lt``, ``le``, the ``Literal`` choices) or, for a
   dataclass field, what its ``__post_init__`` check answers when probed with out-of-range values
   (the ``valid`` of the :class:`~vfcc.errors.InvalidInputError` it raises; "—" when nothing is checked);
-- **description**: the key's attribute docstring (pydantic ``use_attribute_docstrings``) or its entry in
+- **description**: the key's ``Field(description=...)``, else its attribute docstring (the string under
+  it: :func:`attribute_docstrings`, read from the source here, not by pydantic at import), or its entry in
   the numpydoc ``Parameters``/``Attributes`` section of the dataclass.
 """
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import functools
+import inspect
+import itertools
 import re
+import textwrap
 import types
 import typing
 from collections.abc import Iterator
@@ -34,7 +40,7 @@ from pydantic_core import PydanticUndefined
 
 from vfcc.errors import InvalidInputError
 
-__all__ = ["Key", "Section", "project_sections", "reference_markdown"]
+__all__ = ["Key", "Section", "attribute_docstrings", "project_sections", "reference_markdown"]
 
 _UNIT = re.compile(r"\[([^\[\]]+)\]")
 _HEADER = re.compile(r"^`\[+[\w.]+\]+`:?\s*")  # a docstring's leading "`[section]`:"
@@ -173,10 +179,46 @@ def _pydantic_default(info: Any) -> str:
     return _toml(info.default)
 
 
+@functools.cache
+def _class_docstrings(cls: type) -> dict[str, str]:
+    """``{attribute: docstring}`` of the annotated attributes of ``cls``'s own body (its source, parsed)."""
+    try:
+        source = inspect.getsource(cls)
+    except (OSError, TypeError):  # no source (built in, or defined interactively)
+        return {}
+    tree = ast.parse(textwrap.dedent(source))
+    body = next((n.body for n in ast.walk(tree) if isinstance(n, ast.ClassDef) and n.name == cls.__name__), [])
+    docs = {}
+    for stmt, following in itertools.pairwise(body):
+        if (isinstance(stmt, ast.AnnAssign) and isinstance(stmt.target, ast.Name) and isinstance(following, ast.Expr)
+                and isinstance(following.value, ast.Constant) and isinstance(following.value.value, str)):  # fmt: skip
+            docs[stmt.target.id] = inspect.cleandoc(following.value.value)
+    return docs
+
+
+def attribute_docstrings(model: type[BaseModel]) -> dict[str, str]:
+    """The description of each field of ``model``: its ``Field(description=...)``, else the string under it.
+
+    This is what pydantic's ``use_attribute_docstrings`` gives, read here on demand: that option
+    finds each class's source at import by scanning every loaded module's path (≈ 0.3–0.6 s of the
+    CLI's start-up), for descriptions that only this reference reads. A field declared in a base
+    class takes the docstring written there (the nearest class of the MRO that has one).
+    """
+    out = {}
+    for name, info in model.model_fields.items():
+        if info.description is not None:
+            out[name] = info.description
+            continue
+        owners = (c for c in model.__mro__ if isinstance(c, type) and issubclass(c, BaseModel) and c is not BaseModel)
+        out[name] = next((d[name] for d in map(_class_docstrings, owners) if name in d), "")
+    return out
+
+
 def _model_keys(model: type[BaseModel]) -> list[Key]:
     keys = []
+    docs = attribute_docstrings(model)
     for name, info in model.model_fields.items():
-        description, type_name = _first_paragraph(info.description), _type_name(info.annotation)
+        description, type_name = _first_paragraph(docs[name]), _type_name(info.annotation)
         keys.append(Key(name=info.alias or name, type=type_name, default=_pydantic_default(info),
                         unit=_unit(description, type_name), valid=_pydantic_valid(info),
                         description=description))  # fmt: skip
@@ -267,6 +309,7 @@ def _sections(model: type[BaseModel], header: str, open_sections: dict[str, type
         keys += [k for k in _dataclass_keys(cls) if k.name not in {x.name for x in keys}]
         summary = f"{summary} Its keys are the fields of `{cls.__module__}.{cls.__qualname__}`.".strip()
     yield Section(header=header, summary=summary, keys=tuple(keys))
+    docs = attribute_docstrings(model)
     for name, info in model.model_fields.items():
         sub, is_list = _submodel(info.annotation)
         if sub is None:
@@ -275,7 +318,7 @@ def _sections(model: type[BaseModel], header: str, open_sections: dict[str, type
         child = f"[[{path}]]" if is_list else f"[{path}]"
         specific = "__doc__" in vars(sub) and sub.model_config.get("extra") != "allow"
         own = _capital(_HEADER.sub("", _first_paragraph(sub.__doc__))) if specific else ""
-        summary = " ".join(x for x in (_first_paragraph(info.description), own) if x)
+        summary = " ".join(x for x in (_first_paragraph(docs[name]), own) if x)
         yield from _sections(sub, child, open_sections, summary)
 
 
