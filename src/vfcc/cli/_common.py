@@ -20,12 +20,12 @@ reading standard output always gets JSON.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import typer
 
 from vfcc.errors import SimulationError, VfccError
@@ -50,6 +50,8 @@ EXIT_CODES_HELP = (
 
 def to_jsonable(value: Any) -> Any:
     """Convert numpy scalars/arrays, tuples, paths and dataclass-like dicts into plain JSON values."""
+    import numpy as np  # here, not at import: ``vfcc --help`` does not need numpy
+
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -60,7 +62,7 @@ def to_jsonable(value: Any) -> Any:
         return to_jsonable(value.item())
     if isinstance(value, Path):
         return str(value)
-    if isinstance(value, float) and not np.isfinite(value):
+    if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
 

@@ -4,11 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-import numpy as np
 import typer
-
-from vfcc.config import load_model
-from vfcc.design.summary import model_rows, model_summary
 
 from ._common import print_json, user_errors
 
@@ -17,6 +13,8 @@ def _print_human(summary: dict[str, Any]) -> None:
     from rich.console import Console
     from rich.markup import escape
     from rich.table import Table
+
+    from vfcc.design.summary import model_rows
 
     console = Console()
     table = Table(title=f"{summary['name']}: {summary['n_stories']} stories")
@@ -27,7 +25,7 @@ def _print_human(summary: dict[str, Any]) -> None:
         table.add_row(escape(label), value, ref)
     console.print(table)
     console.print(f"connection: {summary['connection']}; panel mass model: {summary['panel_mass_model']}")
-    console.print("phi_1 (roof = 1): " + " ".join(f"{v:.4f}" for v in np.asarray(summary["phi"])))
+    console.print("phi_1 (roof = 1): " + " ".join(f"{v:.4f}" for v in summary["phi"]))
 
 
 def model_command(
@@ -35,6 +33,9 @@ def model_command(
     json_output: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Modal properties of a building with its cladding (periods, m_se, k_se, mu, Gammas, panel masses)."""
+    from vfcc.config import load_model
+    from vfcc.design.summary import model_summary
+
     with user_errors():
         summary = model_summary(load_model(building))
     if json_output:
