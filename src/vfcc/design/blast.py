@@ -29,7 +29,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 from vfcc._validation import positive_float
 from vfcc.errors import InvalidInputError
@@ -172,6 +171,8 @@ def blast_node_response(
     k_se: structural modal stiffness [N/m] for H_cb, H_r1 (NaN if not given).
     omega_s: structural frequency [rad/s] for lam (NaN if not given).
     """
+    from scipy.optimize import brentq  # here: scipy.optimize is ≈ 1 s of import that most commands never use
+
     m = positive_float("mass", mass, unit="kg")
     k = positive_float("stiffness", stiffness, unit="N/m")
     fc = positive_float("friction", friction, unit="N", allow_zero=True)
@@ -253,6 +254,8 @@ def blast_node_response(
 
 def _first_velocity_zero(osc: _Osc, x0: float, v0: float, a: float, b: float, length: float) -> float | None:
     """First time in (0, length] at which the velocity of a loaded segment falls to zero, or None."""
+    from scipy.optimize import brentq
+
     n = max(16, int(64 * length * osc.wd / (2 * math.pi)) + 1)
     times = [length * i / n for i in range(n + 1)]
     prev = times[0]
