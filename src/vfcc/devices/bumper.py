@@ -48,7 +48,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-import scipy.optimize
 from numpy.typing import ArrayLike
 
 from vfcc._validation import FloatArray, float_in_range, positive_float
@@ -343,6 +342,8 @@ def impact_restitution(parameters: BumperParameters, *, mass: float, velocity: f
 def calibrated_restitution(target: float) -> float:
     """The c_r0 of eq. 2 for which one impact under eq. 1 has restitution ``target`` [-] (inverts
     :func:`effective_restitution`)."""
+    import scipy.optimize  # here: ≈ 1 s of import that a simulation does not need
+
     e = float_in_range("target", target, 0.0, 1.0, low_inclusive=False)
     if e == 1.0:
         return 1.0
@@ -367,6 +368,8 @@ def effective_restitution(restitution: float) -> float:
     # With 1 + y = exp(−w), w > 0: w − 1 + exp(−w) = target, bracketed by (0, target + 1].
     def residual(w: float) -> float:
         return w + math.expm1(-w) - target
+
+    import scipy.optimize
 
     w = scipy.optimize.brentq(residual, 0.0, target + 1.0, xtol=1e-15, rtol=1e-14)
     return -math.expm1(-w) / cv
