@@ -201,16 +201,13 @@ def attribute_docstrings(model: type[BaseModel]) -> dict[str, str]:
 
     This is what pydantic's ``use_attribute_docstrings`` gives, read here on demand: that option
     finds each class's source at import by scanning every loaded module's path (≈ 0.3–0.6 s of the
-    CLI's start-up), for descriptions that only this reference reads. A field declared in a base
-    class takes the docstring written there (the nearest class of the MRO that has one).
+    CLI's start-up), for descriptions that only this reference reads. As there, the docstring of a
+    field is the one in the body of the class that declares (annotates) it.
     """
     out = {}
     for name, info in model.model_fields.items():
-        if info.description is not None:
-            out[name] = info.description
-            continue
-        owners = (c for c in model.__mro__ if isinstance(c, type) and issubclass(c, BaseModel) and c is not BaseModel)
-        out[name] = next((d[name] for d in map(_class_docstrings, owners) if name in d), "")
+        owner = next((c for c in model.__mro__ if name in vars(c).get("__annotations__", {})), model)
+        out[name] = info.description if info.description is not None else _class_docstrings(owner).get(name, "")
     return out
 
 
