@@ -89,8 +89,8 @@ def test_figure_helper_loads_matplotlib_only(tmp_path: Path) -> None:
 
 def test_history_writer_loads_no_plotting_and_no_simulation(tmp_path: Path) -> None:
     loaded = _loaded(_run_module("vfcc.report.netcdf"), tmp_path)
-    assert "netCDF4" in loaded and "xarray" in loaded
-    assert _heavy(loaded, (*PLOTTING, "numba", "pydantic", "scipy.optimize", "pymoo", "distributed")) == []
+    assert "netCDF4" in loaded  # it writes with netCDF4 directly: no xarray (nor pandas, dask) there
+    assert _heavy(loaded, (*SCIENCE[1:], "dask", "pydantic", *PLOTTING, *UNUSED_BY_THE_STUDY[:-1])) == []
     assert not [m for m in loaded if m.startswith(("vfcc.simulate", "vfcc.study", "vfcc.project", "vfcc.structure"))]
 
 
