@@ -207,20 +207,33 @@ def _entries(matrix: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rows.astype(np.int64), cols.astype(np.int64), np.ascontiguousarray(matrix[rows, cols], dtype=np.float64)
 
 
-#: Steps per block of :func:`_floor_accelerations` (the block's rows of the histories stay in L1).
+#: Steps per block of :func:`_floor_accelerations` (the block's transposed histories stay in L1).
 ACCEL_BLOCK = 32
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _transposed_block(source: FloatArray, b: int, t0: int, nb: int, out: FloatArray) -> float:  # pragma: no cover
+    """out[c, l] = source[b, t0 + l, c] for the nb steps of a block (rows read whole, in order); returns
+    the sum of the block's values."""
+    total = 0.0
+    for ll in range(nb):
+        row = source[b, t0 + ll]
+        for c in range(row.shape[0]):
+            out[c, ll] = row[c]
+            total += row[c]
+    return total
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _add_entries(
-    source: FloatArray, entries: tuple[np.ndarray, np.ndarray, np.ndarray], b: int, t0: int, nb: int, acc: FloatArray
+    block: FloatArray, entries: tuple[np.ndarray, np.ndarray, np.ndarray], nb: int, acc: FloatArray
 ) -> None:  # pragma: no cover - compiled
-    """acc[i, l] += w source[b, t0 + l, c] for every entry (i, c, w) and the nb steps of a block."""
+    """acc[i, l] += w block[c, l] for every entry (i, c, w) and the nb steps of a transposed block."""
     rows, cols, vals = entries
     for e in range(vals.shape[0]):
         w, i, c = vals[e], rows[e], cols[e]
         for ll in range(nb):
-            acc[i, ll] += w * source[b, t0 + ll, c]
+            acc[i, ll] += w * block[c, ll]
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
@@ -238,26 +251,32 @@ def _floor_accelerations(
     """accel (B, nt, n) = C X + E F + D u over states (B, nt, 6n), forces (B, nt, 2n), loads (B, nt, m),
     and the drift ratios (B, nt, n) of the floor displacements X[..., :n] and story ``heights`` [m].
 
-    The maps are the nonzero entries (row, column, value) of the :class:`OutputMaps` matrices. Each
-    entry updates a block of :data:`ACCEL_BLOCK` steps at once (independent sums, no per-step chain);
-    the drifts come from :func:`vfcc.simulate.modal.drift_rows` on the same block of states.
+    The maps are the nonzero entries (row, column, value) of the :class:`OutputMaps` matrices. Each block
+    of :data:`ACCEL_BLOCK` steps of the histories is transposed once, then each entry updates the block's
+    steps at once (contiguous, independent sums: vectorised); the drifts come from
+    :func:`vfcc.simulate.modal.drift_rows` on the same block of states.
     Returns the sum of all states (non-finite when any state is), taken in the same pass.
     """
     blk = ACCEL_BLOCK
     n = accel.shape[2]
     acc = np.empty((n, blk))
+    xt = np.empty((states.shape[2], blk))
+    ft = np.empty((forces.shape[2], blk))
+    ut = np.empty((loads.shape[2], blk))
     total = 0.0
     for b in range(states.shape[0]):
         for t0 in range(0, states.shape[1], blk):
             nb = min(blk, states.shape[1] - t0)
             acc[:, :nb] = 0.0
-            _add_entries(states, state_map, b, t0, nb, acc)
-            _add_entries(forces, force_map, b, t0, nb, acc)
-            _add_entries(loads, load_map, b, t0, nb, acc)
+            total += _transposed_block(states, b, t0, nb, xt)
+            _add_entries(xt, state_map, nb, acc)
+            if force_map[2].shape[0] > 0:
+                _transposed_block(forces, b, t0, nb, ft)
+                _add_entries(ft, force_map, nb, acc)
+            if load_map[2].shape[0] > 0:
+                _transposed_block(loads, b, t0, nb, ut)
+                _add_entries(ut, load_map, nb, acc)
             for ll in range(nb):
-                x = states[b, t0 + ll]
-                for j in range(x.shape[0]):
-                    total += x[j]
                 for i in range(n):
                     accel[b, t0 + ll, i] = acc[i, ll]
             drift_rows(states[b], heights, t0, t0 + nb, drift[b])
