@@ -10,7 +10,7 @@ from __future__ import annotations
 import contextlib
 import threading
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -588,6 +588,33 @@ def study_steps(config: StudyConfig) -> int:
     return n
 
 
+class _PartialResults:
+    """Calls ``on_partial`` (see :func:`run_study`) with the study's result so far, one call at a time."""
+
+    def __init__(self, on_partial: Callable[[StudyResult], None], cfg: StudyConfig,
+                 connections: dict[str, ConnectionParameters], suites: dict[str, MotionSuite],
+                 designs: dict[str, object]) -> None:  # fmt: skip
+        self.on_partial, self.cfg, self.connections, self.suites = on_partial, cfg, connections, suites
+        self.designs = dict(designs)
+        self._lock = threading.Lock()
+
+    def notify(self) -> None:
+        """``on_partial`` of the config, connections, suites and designs so far (no runs, NaN runtime)."""
+        with self._lock:
+            self.on_partial(StudyResult(config=self.cfg, runs=(), suites=dict(self.suites),
+                                        connections=dict(self.connections), designs=dict(self.designs),
+                                        sensitivity=[], runtime=float("nan")))  # fmt: skip
+
+    def run_task(self, task: _StudyTask, tick: ProgressCallback) -> Any:
+        """:func:`_run_study_task`, then :meth:`notify` when it was a design."""
+        out = _run_study_task(task, tick)
+        if task.hazard is None:
+            with self._lock:
+                self.designs[task.building] = out
+            self.notify()
+        return out
+
+
 def run_study(
     config: StudyConfig | None = None,
     *,
@@ -595,6 +622,7 @@ def run_study(
     workers: int = 1,
     provenance: Provenance | None = None,
     executor: Executor = STUDY_EXECUTOR,
+    on_partial: Callable[[StudyResult], None] | None = None,
 ) -> StudyResult:
     """Run the paper's study: the pipeline's hazard tasks on the shipped ``sac9``/``sac20`` projects.
 
@@ -613,6 +641,13 @@ def run_study(
     executor:
         ``"threads"`` (default: one process, :data:`vfcc.study.executor.STUDY_EXECUTOR`) or
         ``"processes"`` (:func:`vfcc.study.executor.run_tasks`).
+    on_partial:
+        Called with what the study holds before its simulations end, e.g. to draw figures beside them: a
+        :class:`StudyResult` with no runs, no sensitivity rows and a NaN runtime, holding the config, the
+        connections, the suites and the designs so far (the final result holds the same objects). Called
+        after the set-up, and after each design task when the tasks run in this process (threads or one
+        worker; from the thread that ran the task, one call at a time); what it raises stops the study. None: not
+        called.
     """
     cfg = config or StudyConfig()
     t_start = time.perf_counter()
@@ -634,6 +669,9 @@ def run_study(
             if suite is not None:
                 suites[building] = suite
             hazards += [_StudyTask(building, cfg, t) for t in hazard_list]
+        partial = None if on_partial is None else _PartialResults(on_partial, cfg, connections, suites, designs)
+        if partial is not None:
+            partial.notify()
         history_dir = cfg.history_dir
         if history_dir is not None and cfg.save_histories:
             Path(history_dir).mkdir(parents=True, exist_ok=True)
@@ -654,7 +692,9 @@ def run_study(
             tasks += [_StudyTask(t.building, cfg, t.hazard, v) for v in variants]
         tasks += [_StudyTask(b, cfg) for b in cfg.buildings if cfg.run_design and b not in designs]
         ready = None if shared is None else lambda t: t.hazard is None or t.case is None or shared.ready(t.hazard)
-        results = run_tasks(_run_study_task, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
+        in_process = executor == "threads" or workers == 1  # (on processes, designs arrive with the results)
+        task_fn = partial.run_task if partial is not None and in_process else _run_study_task
+        results = run_tasks(task_fn, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
                             memory=_memory, memory_budget=STUDY_MEMORY_BUDGET, ready=ready)  # fmt: skip
     done = list(zip(tasks, results, strict=True))
     runs = {i: _merged_run([r for u, r in done if u.hazard is t.hazard and u.case is not None])
