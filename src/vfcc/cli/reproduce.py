@@ -90,7 +90,7 @@ def reproduce_command(
 ) -> None:
     """Run the paper's study for the chosen buildings and write tables, figures and report.html."""
     from vfcc.report.figures import check_formats
-    from vfcc.study.report import study_records, study_verdict, write_report
+    from vfcc.study.report import study_figures, study_records, study_verdict, write_report
     from vfcc.study.runner import StudyConfig, run_study, study_steps
 
     with user_errors(interrupted=INTERRUPTED):
@@ -138,18 +138,19 @@ def reproduce_command(
             force_name="--force", resume=False, managed=REPORT_FILES,
         )  # fmt: skip
         t0 = time.perf_counter()
-        with progress_bar(total=n_steps, disable=json_output) as tick:
-            n_workers = workers if workers is not None else (os.cpu_count() or 1)
-            chosen: dict[str, Any] = {} if where == STUDY_EXECUTOR else {"executor": where}  # default: run_study's
-            result = run_study(config, progress=tick, workers=n_workers, **chosen)
-            comparison = None
-            if control:
-                from vfcc.study.control_comparison import ComparisonConfig, run_control_comparison
+        with study_figures(formats) as figures:  # figures drawn beside the study as their data come
+            with progress_bar(total=n_steps, disable=json_output) as tick:
+                n_workers = workers if workers is not None else (os.cpu_count() or 1)
+                chosen: dict[str, Any] = {} if where == STUDY_EXECUTOR else {"executor": where}  # default: run_study's
+                result = run_study(config, progress=tick, workers=n_workers, on_partial=figures.update, **chosen)
+                comparison = None
+                if control:
+                    from vfcc.study.control_comparison import ComparisonConfig, run_control_comparison
 
-                tick("comparing control laws")
-                comparison = run_control_comparison(ComparisonConfig(study=config), workers=n_workers)
-        manifest.task_done("study")
-        report = write_report(result, out, figure_formats=formats, control=comparison)
+                    tick("comparing control laws")
+                    comparison = run_control_comparison(ComparisonConfig(study=config), workers=n_workers)
+            manifest.task_done("study")
+            report = write_report(result, out, figure_formats=formats, control=comparison, renderer=figures)
         manifest.complete(files_under(out, newer_than=manifest.started))
         elapsed = time.perf_counter() - t0
     verdict = study_verdict(result, study_records(result))

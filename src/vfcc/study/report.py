@@ -10,9 +10,11 @@ from __future__ import annotations
 import contextlib
 import os
 import platform
-from collections.abc import Iterator, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 
 import matplotlib
@@ -413,7 +415,7 @@ def write_report(
     provenance: Provenance | None = None,
     control: ControlComparison | None = None,
     figure_processes: int = FIGURE_PROCESSES,
-    renderer: FigureRenderer | None = None,
+    renderer: FigureRenderer | ReportFigures | None = None,
 ) -> Path:
     """Write every output of the study into ``out_dir``; returns the HTML report's path.
 
@@ -436,15 +438,13 @@ def write_report(
     renderer:
         A :class:`~vfcc.report.render.FigureRenderer` entered before (e.g. before the study, so that its
         helpers start beside it), for ``figure_formats`` at :data:`vfcc.report.html.FIGURE_DPI` and
-        with no figures yet; it draws the figures instead of ``figure_processes`` new helpers. The
-        caller leaves its context (after this returns or raises).
+        with no figures yet, or a :class:`ReportFigures` of it that drew figures beside the study
+        (``run_study(on_partial=figures.update)``); it draws the figures instead of ``figure_processes``
+        new helpers. The caller leaves the renderer's context (after this returns or raises).
     """
     formats = check_formats(figure_formats)
     processes = check_processes(figure_processes)
-    if renderer is not None and (renderer.formats != formats or renderer.dpi != FIGURE_DPI or renderer.submitted):
-        have = f"formats {renderer.formats}, dpi {renderer.dpi}, {renderer.submitted} figures submitted"
-        raise InvalidInputError("renderer", have, f"a FigureRenderer for formats {formats} at {FIGURE_DPI} dpi, "
-                                                  "no figures submitted")  # fmt: skip
+    figures = _report_figures(renderer, formats, result)
     out = Path(out_dir)
     tables_dir, figures_dir, hist_dir = out / "tables", out / "figures", out / "histories"
     for d in (tables_dir, figures_dir, hist_dir):
@@ -461,20 +461,20 @@ def write_report(
     rep.heading("Errata of the paper that matter here")
     rep.bullets(list(ERRATA))
     with (ThreadPoolExecutor(max_workers=1) as background,  # netCDF compression beside the figures
-          contextlib.nullcontext(renderer) if renderer is not None
-          else FigureRenderer(processes, formats, FIGURE_DPI) as renderer):  # the figures in helper processes
+          contextlib.nullcontext(figures.renderer) if figures is not None
+          else FigureRenderer(processes, formats, FIGURE_DPI) as started):  # the figures in helper processes
+        figures = figures or ReportFigures(started)
+        figures.used = True
         histories = background.submit(_histories, result, hist_dir, prov) if cfg.save_histories else None
-        captions = {}
-        for stem, fig, caption in _figure_items(result):  # each one drawn by a helper as soon as it is built
-            renderer.submit(stem, fig)
-            captions[stem] = caption
+        figures.update(result, final=True)  # each one drawn by a helper as soon as it is built
         written = _tables(rep, result, tables_dir, control)
         rep.heading("Figures")
         rep.paragraph("Units: acceleration in g, drift ratio in %, displacement in m, force in kN, period and time "
                       "in s.")  # fmt: skip
-        for stem, images in renderer.results(draw_here=True):  # (this process draws too once it waits)
-            write_figure_files(images, figures_dir / stem)
-            rep.figure(images["png"], captions[stem])
+        drawn = dict(figures.renderer.results(draw_here=True))  # (this process draws too once it waits)
+        for spec in _figure_specs(result):  # in report order (the early figures were submitted first)
+            write_figure_files(drawn[spec.stem], figures_dir / spec.stem)
+            rep.figure(drawn[spec.stem]["png"], figures.captions[spec.stem])
         if histories is not None:
             written += histories.result()
     rep.heading("Files")
@@ -485,6 +485,24 @@ def write_report(
         rep.link("histories/", f"time histories (CF-1.8 netCDF, sampled every {cfg.history_dt:g} s, wind "
                                f"{cfg.wind_history_dt:g} s; peaks from every step): histories/")
     return rep.write(out / "report.html")
+
+
+def _report_figures(
+    renderer: FigureRenderer | ReportFigures | None, formats: tuple[str, ...], result: StudyResult
+) -> ReportFigures | None:
+    """``write_report``'s ``renderer`` as :class:`ReportFigures` (None: none given), else InvalidInputError."""
+    if renderer is None:
+        return None
+    figures = renderer if isinstance(renderer, ReportFigures) else None
+    r = renderer.renderer if isinstance(renderer, ReportFigures) else renderer
+    if r.formats != formats or r.dpi != FIGURE_DPI or (figures is None and r.submitted):
+        have = f"formats {r.formats}, dpi {r.dpi}, {r.submitted} figures submitted"
+        raise InvalidInputError("renderer", have, f"a FigureRenderer for formats {formats} at {FIGURE_DPI} dpi, "
+                                                  "no figures submitted, or its ReportFigures")  # fmt: skip
+    if figures is None:
+        return ReportFigures(r)
+    figures.check(result)
+    return figures
 
 
 def _summary(rep: HtmlReport, result: StudyResult) -> None:
@@ -569,45 +587,139 @@ def _histories(result: StudyResult, hist_dir: Path, prov: Provenance) -> list[tu
     return written
 
 
-def _figures(result: StudyResult) -> dict[str, tuple[Figure, str]]:
-    """Every figure of the report: name → (figure, caption)."""
-    return {stem: (fig, caption) for stem, fig, caption in _figure_items(result)}
+@dataclass(frozen=True, eq=False)
+class _FigureSpec:
+    """One figure of the report: file stem, caption, the objects it is drawn from and how to build it."""
+
+    stem: str
+    caption: str
+    data: tuple[object, ...]  # the result's objects the figure shows (compared by identity)
+    build: Callable[[], Figure]
 
 
-def _figure_items(result: StudyResult) -> Iterator[tuple[str, Figure, str]]:
-    """``(name, figure, caption)`` of each figure of the report, built one at a time, in report order."""
+def _figure_specs(result: StudyResult, *, final: bool = True) -> Iterator[_FigureSpec]:
+    """The report's figures, in report order, whose data ``result`` holds.
+
+    ``final=False``: ``result`` is a partial result (:func:`vfcc.study.runner.run_study`'s ``on_partial``):
+    the figures of designs not done yet and the profile figures (they need the runs) are left out.
+    """
+    from vfcc.design.figures import design_figure
     from vfcc.devices.figures import figure_2
     from vfcc.devices.lugre import LuGreParameters
+    from vfcc.hazards.figures import plot_scaled_spectra
 
-    first = next(iter(result.connections.values()))
-    m_b = get_preset(result.config.buildings[0]).paper.m_b
-    lugre = LuGreParameters.from_capacity(capacity=first.capacity, mass=m_b)
-    yield "figure2_lugre_loops", figure_2(parameters=lugre), "Figure 2: LuGre VFCC loops (13 mm, 0.05 Hz)"
-    if result.suites:
-        from vfcc.hazards.figures import plot_scaled_spectra
-
-        for building, suite in result.suites.items():
-            yield (
-                f"figure5_spectra_{building}",
-                plot_scaled_spectra(suite, title=f"{building}: scaled spectra (T1 = {suite.period:.2f} s)"),
-                f"Figure 5: scaled 5 % spectra of the motions used, {building}",
-            )
-    from vfcc.design.figures import design_figure
-
-    for building in result.config.buildings:
+    cfg = result.config
+    if result.connections:
+        first = next(iter(result.connections.values()))
+        m_b = get_preset(cfg.buildings[0]).paper.m_b
+        lugre = partial(LuGreParameters.from_capacity, capacity=first.capacity, mass=m_b)
+        yield _FigureSpec("figure2_lugre_loops", "Figure 2: LuGre VFCC loops (13 mm, 0.05 Hz)", (cfg, first),
+                          lambda: figure_2(parameters=lugre()))  # fmt: skip
+    for building, suite in result.suites.items():
+        title = f"{building}: scaled spectra (T1 = {suite.period:.2f} s)"
+        yield _FigureSpec(f"figure5_spectra_{building}", f"Figure 5: scaled 5 % spectra of the motions used, "
+                          f"{building}", (cfg, suite), partial(plot_scaled_spectra, suite, title=title))  # fmt: skip
+    for building in cfg.buildings:
         design = result.designs.get(building)
         if design is None:
-            continue  # the design procedure was not run (StudyConfig.run_design=False)
+            continue  # not done yet, or not run (StudyConfig.run_design=False)
         number = 6 if building == "sac9" else 7
-        yield (
-            f"figure{number}_design_{building}",
-            design_figure(design, paper=get_preset(building).paper),  # type: ignore[arg-type]
-            f"Figure {number}: predicted peak responses against f, {building}",
-        )
-    for building in result.config.buildings:
+        yield _FigureSpec(f"figure{number}_design_{building}",
+                          f"Figure {number}: predicted peak responses against f, {building}", (cfg, design),
+                          partial(design_figure, design, paper=get_preset(building).paper))  # type: ignore[arg-type]  # fmt: skip
+    if not final:
+        return
+    for building in cfg.buildings:
         number = 8 if building == "sac9" else 9
-        yield (
-            f"figure{number}_profiles_{building}",
-            profile_figure(result, building),
-            f"Figure {number}: peak response profiles, {building}",
-        )
+        runs = tuple(r for r in result.runs if r.building == building)
+        yield _FigureSpec(f"figure{number}_profiles_{building}", f"Figure {number}: peak response profiles, "
+                          f"{building}", (cfg, *runs), partial(profile_figure, result, building))  # fmt: skip
+
+
+def _same(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
+    """The same objects, in the same order."""
+    return len(a) == len(b) and all(x is y for x, y in zip(a, b, strict=True))
+
+
+#: Helper processes that draw the report's figures beside the study (:func:`study_figures`; ASSUMED: one,
+#: since the study's threads use both cores and the calling process draws too once the study is done; each
+#: helper holds ≈ 80–180 MB, see ``benchmarks/README.md``, "Figures").
+STUDY_FIGURE_PROCESSES = 1
+
+
+@contextlib.contextmanager
+def study_figures(
+    figure_formats: Sequence[str] = ("png",), processes: int = STUDY_FIGURE_PROCESSES
+) -> Iterator[ReportFigures]:
+    """A :class:`ReportFigures` on ``processes`` helper processes started now, e.g. before the study::
+
+        with study_figures(formats) as figures:
+            result = run_study(config, on_partial=figures.update)
+            write_report(result, out, figure_formats=formats, renderer=figures)
+
+    Leaving the context stops the helpers (at once on an error or Ctrl-C, dropping what is not drawn).
+
+    Parameters
+    ----------
+    figure_formats:
+        As :func:`write_report`'s.
+    processes:
+        Helper processes, 0 … :data:`vfcc.report.render.MAX_FIGURE_PROCESSES` (0: the figures are drawn
+        in this process as they are submitted, i.e. in the study's threads).
+    """
+    formats = check_formats(figure_formats)
+    with FigureRenderer(check_processes(processes, field="processes"), formats, FIGURE_DPI) as renderer:
+        yield ReportFigures(renderer)
+
+
+class ReportFigures:
+    """The report's figures, each submitted to a renderer as soon as the study holds its data.
+
+    Give :meth:`update` to :func:`vfcc.study.runner.run_study` as ``on_partial`` (the figures of the
+    connection, the suites and the designs are then drawn beside the study), then this object to
+    :func:`write_report` as ``renderer``: it builds and submits the remaining figures and checks that the
+    early ones show the final result's data. A figure that fails to build early is left to
+    :func:`write_report` (which raises its error there); a figure that fails to draw is an error there.
+
+    Parameters
+    ----------
+    renderer:
+        An entered :class:`~vfcc.report.render.FigureRenderer` with no figures yet, for the report's
+        formats at :data:`vfcc.report.html.FIGURE_DPI`.
+    """
+
+    def __init__(self, renderer: FigureRenderer) -> None:
+        if renderer.submitted:
+            raise InvalidInputError("renderer", f"{renderer.submitted} figures submitted", "no figures submitted")
+        self.renderer = renderer
+        self.data: dict[str, tuple[object, ...]] = {}  # stem -> the objects its submitted figure shows
+        self.captions: dict[str, str] = {}
+        self.used = False  # by write_report
+        self._lock = threading.Lock()
+
+    def update(self, result: StudyResult, *, final: bool = False) -> None:
+        """Build and submit each figure whose data ``result`` holds and that is not submitted yet.
+
+        ``final=False``: a partial result (errors building a figure are left to :func:`write_report`);
+        True: the study's result (every figure; errors are raised).
+        """
+        with self._lock:
+            for spec in _figure_specs(result, final=final):
+                if spec.stem in self.data:
+                    continue
+                try:
+                    fig = spec.build()
+                except Exception:
+                    if final:
+                        raise
+                    continue
+                self.renderer.submit(spec.stem, fig)
+                self.data[spec.stem], self.captions[spec.stem] = spec.data, spec.caption
+
+    def check(self, result: StudyResult) -> None:
+        """InvalidInputError unless each submitted figure shows ``result``'s data and this object is unused."""
+        stale = [s.stem for s in _figure_specs(result) if s.stem in self.data and not _same(s.data, self.data[s.stem])]
+        if self.used or stale or self.renderer.submitted != len(self.data):
+            have = "used by a report already" if self.used else f"figures {stale or 'of unknown data'} of other data"
+            raise InvalidInputError("renderer", have, "ReportFigures updated with this result's partial results "
+                                                      "(run_study(on_partial=...)), unused")  # fmt: skip
