@@ -198,11 +198,10 @@ def _kept_dataset(
         columns=run.columns, keep=keep,
     )  # fmt: skip
     _label(result, devices, run.controller)  # the device variables' units, which their peaks take
-    for name, dim in PEAK_HISTORIES.items():
-        result[peak_name(name)] = (("record", dim), peaks[name])
-        result[peak_name(name)].attrs.update(
-            units=result[name].attrs.get("units", ""),
-            long_name=f"max over every step of |{name}|",
-        )
+    result.update({  # one merge for all the peaks (one per variable costs a merge each)
+        peak_name(name): xr.Variable(("record", dim), peaks[name], attrs={
+            "units": result[name].attrs.get("units", ""), "long_name": f"max over every step of |{name}|"})
+        for name, dim in PEAK_HISTORIES.items()
+    })  # fmt: skip
     result.attrs.update(keep_every=keep, history_dt=keep * run.dt)
     return result
