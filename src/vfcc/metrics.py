@@ -52,10 +52,16 @@ def _peak_in(ds: xr.Dataset, variable: str, over: tuple[str, ...]) -> xr.DataArr
     return _peak(_require(ds, variable), over)
 
 
+def _record_first(ds: xr.Dataset, name: str) -> np.ndarray:
+    """The values of the variable ``name`` of ``ds`` with the record dimension first (from the Variable:
+    no DataArray, whose transpose would transpose every coordinate too, is built)."""
+    return ds.variables[name].transpose("record", ...).values
+
+
 def _time_peaks(ds: xr.Dataset, variable: str) -> np.ndarray | None:
     """(record, …) peaks over every step of ``variable`` from ``<variable>_peak``, else None."""
     name = peak_name(variable)
-    return ds[name].transpose("record", ...).values if name in ds else None
+    return _record_first(ds, name) if name in ds else None
 
 
 #: Peak quantities → the Dataset variable whose peak |value| they are: drift [-], absolute floor
@@ -96,7 +102,7 @@ def time_peaks(ds: xr.Dataset, variable: str) -> np.ndarray:
     from ``<variable>_peak`` when the histories are kept only every k-th step, else one pass."""
     name = peak_name(variable)
     if name in ds:
-        return np.asarray(ds[name].transpose("record", ...).values, dtype=float)
+        return np.asarray(_record_first(ds, name), dtype=float)
     x = record_time_values(ds, variable)
     return _abs_peaks(x.reshape(*x.shape[:2], -1))
 
