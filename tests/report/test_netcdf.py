@@ -160,7 +160,8 @@ def test_flags_strings_and_a_coordinate_of_no_variable_read_back(tmp_path: Path)
     t = np.arange(11) * 0.1
     ds = xr.Dataset(
         {"drift_ratio": (("record", "time"), np.arange(22.0).reshape(2, 11), {"units": "1"}),
-         "exceeded": (("record", "time"), np.arange(22).reshape(2, 11) % 3 == 0)},
+         "exceeded": (("record", "time"), np.arange(22).reshape(2, 11) % 3 == 0),
+         "peak": (("record",), np.array([1.5, 2.25]))},
         coords={"record": ["a", "bb"], "time": t, "status": ("record", np.array(["ok", "capped"], dtype=object)),
                 "band": ("band", [1, 2, 3]), "band_edge": ("band", [0.5, 1.5, 2.5])},
         attrs={"dt": 0.1, "flagged": True},
@@ -171,6 +172,7 @@ def test_flags_strings_and_a_coordinate_of_no_variable_read_back(tmp_path: Path)
     np.testing.assert_array_equal(back["drift_ratio"].values, ds["drift_ratio"].values[:, ::2])
     np.testing.assert_array_equal(back["exceeded"].values, ds["exceeded"].values[:, ::2].astype(np.int8))
     assert back["exceeded"].attrs["flag_meanings"] == "false true"
+    np.testing.assert_array_equal(back["peak"].values, np.array([1.5, 2.25], dtype=np.float32), strict=True)
     assert list(back["record"].values) == ["a", "bb"] and list(back["status"].values) == ["ok", "capped"]
     assert {"status", "band_edge"} <= set(back.coords)
     np.testing.assert_array_equal(back["band_edge"].values, [0.5, 1.5, 2.5])
@@ -178,3 +180,24 @@ def test_flags_strings_and_a_coordinate_of_no_variable_read_back(tmp_path: Path)
     with netCDF4.Dataset(path) as nc:
         assert nc.getncattr("coordinates") == "band_edge"
         assert nc["drift_ratio"].getncattr("coordinates") == "status"
+
+
+def test_chunks_deflated_here_read_back_also_when_cut_along_time(
+    blast_history: xr.Dataset, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The compressed chunks written by this module (shuffle + libdeflate, stored through h5py) are read
+    by netCDF4/HDF5's own filters: one chunk per variable, or chunks of CHUNK_BYTES along time with a
+    padded edge chunk; the values equal the dataset's in both."""
+    import vfcc.report.netcdf as netcdf
+
+    one = write_history(blast_history, tmp_path / "one.nc", precision="double")
+    monkeypatch.setattr(netcdf, "CHUNK_BYTES", 7 * 18 * 8)  # 7 of the 401 samples of a (node) variable
+    cut = write_history(blast_history, tmp_path / "cut.nc", precision="double")
+    with netCDF4.Dataset(one) as a, netCDF4.Dataset(cut) as b:
+        assert a["device_force"].chunking() == [1, 401, 18] and b["device_force"].chunking() == [1, 7, 18]
+        assert b["time"].chunking() == [126] and a["time"].chunking() == [401]
+        assert b["device_force"].filters()["zlib"] and b["device_force"].filters()["shuffle"]
+    for path in (one, cut):
+        with xr.open_dataset(path, decode_times=False) as back:
+            for name in ("device_force", "drift_ratio", "ground_acceleration", "time"):
+                np.testing.assert_array_equal(back[name].values, blast_history[name].values, strict=True)

@@ -11,8 +11,9 @@
   (the start of the excitation; a simulation has no calendar date). :func:`read_history` opens a file
   with the times as plain seconds, like :func:`~vfcc.simulate.simulate` returns them
   (``xarray.open_dataset(path, decode_times=False)`` does the same);
-- data in float32 (7 significant digits; ``precision="double"`` keeps float64), zlib-compressed
-  (:data:`ZLIB_LEVEL`, shuffle; the time coordinate too), optionally decimated to a coarser sampling step.
+- data in float32 (7 significant digits; ``precision="double"`` keeps float64), compressed by HDF5's
+  shuffle and deflate filters (the time coordinate too; the chunks are deflated by libdeflate,
+  :data:`DEFLATE_LEVEL`, and stored through h5py), optionally decimated to a coarser sampling step.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import subprocess
 import sys
 import threading
 import traceback
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 from typing import IO, TYPE_CHECKING, Any, Literal
@@ -76,6 +77,17 @@ Precision = Literal["single", "double"]
 #: less CPU than level 4 for 1.6 % more bytes (54.8 against 53.9 MB); the time coordinate, compressed too,
 #: takes 1.1 MB off again (53.7 MB in all).
 ZLIB_LEVEL = 1
+
+#: Level of libdeflate (the ``deflate`` package, levels 1–12; ASSUMED) that compresses the chunks: its zlib
+#: streams are what HDF5's deflate filter reads (any zlib inflates them; the files' filter parameters say
+#: :data:`ZLIB_LEVEL`). Measured on the 46 histories of ``vfcc reproduce`` (98 MB of shuffled float32 at
+#: 19 significant bits, one thread, load ≈ 11): zlib level 1 3.7–4.7 s of CPU for 51.3 MB; libdeflate level 1
+#: 1.3–1.7 s for 51.1 MB, level 2 2.1–2.5 s for 49.4 MB; ISA-L (``isal``) level 2 0.6 s but 53.5 MB.
+DEFLATE_LEVEL = 1
+
+#: Largest chunk of a compressed variable [bytes] (ASSUMED): every sample of a study history fits in one
+#: chunk (≤ 1.2 MB); longer histories are cut along ``time`` into chunks of at most this size.
+CHUNK_BYTES = 4 * 2**20
 
 
 #: Held around every netCDF file this module writes or reads: the HDF5 library beneath netCDF4 is not
@@ -148,7 +160,9 @@ def write_history(
     -----
     The file is written with netCDF4 directly (no xarray encoding pass), as ``xarray.Dataset.to_netcdf``
     wrote it before with this module's encoding: the same variables, dtypes, attributes (``_FillValue``
-    NaN on float data, ``coordinates`` naming the non-dimension coordinates), compression and chunks.
+    NaN on float data, ``coordinates`` naming the non-dimension coordinates) and filters (shuffle, deflate);
+    the compressed chunks are deflated here by libdeflate (:data:`DEFLATE_LEVEL`; one chunk per variable up
+    to :data:`CHUNK_BYTES`) and stored through h5py, and read back by any netCDF4/HDF5 reader.
     """
     return _write_plain(_plain(ds), path, provenance=provenance, decimate=decimate, precision=precision,
                         title=title, attrs=attrs)  # fmt: skip
@@ -308,10 +322,13 @@ def _set_attrs(target: Any, attrs: Mapping[str, Any]) -> None:
 
 
 def _write_netcdf(path: Path, variables: Sequence[PlainVariable], attrs: Mapping[str, object]) -> None:
-    """Write ``variables`` (CF-ready plain data) and the global ``attrs`` as one netCDF4 file."""
+    """Write ``variables`` (CF-ready plain data) and the global ``attrs`` as one netCDF4 file: netCDF4
+    writes the structure, attributes and the uncompressed variables, then the compressed ones get their
+    chunks shuffled and deflated here (:func:`_deflated_chunks`) and stored as they are through h5py."""
     import netCDF4
 
     per_var, global_coords = _coordinates(variables)
+    direct: list[tuple[str, np.ndarray, int, int]] = []  # name, data, axis and rows of its chunks
     with netCDF4.Dataset(path, "w", format="NETCDF4") as nc:
         for _, dims, data, _, _ in variables:
             for dim, size in zip(dims, data.shape, strict=True):
@@ -322,12 +339,56 @@ def _write_netcdf(path: Path, variables: Sequence[PlainVariable], attrs: Mapping
             var_attrs = dict(var_attrs)
             storage = _storage(name, data, var_attrs, coord)
             text = data.dtype.kind in "UO"
+            deflated_here = bool(storage["zlib"] and data.ndim and data.size)
+            if deflated_here:
+                data = data.astype(data.dtype.newbyteorder("="), copy=False)
+                axis = dims.index("time") if "time" in dims else 0
+                rows = _chunk_rows(data, axis)
+                storage["chunksizes"] = [rows if i == axis else n for i, n in enumerate(data.shape)]
+                direct.append((name, data, axis, rows))
             var = nc.createVariable(name, str if text else data.dtype, dims, **storage)
             var.set_auto_maskandscale(False)
             if name in per_var:
                 var_attrs["coordinates"] = per_var[name]
             _set_attrs(var, var_attrs)
-            var[...] = data.astype(object) if text else data
+            if not deflated_here:
+                var[...] = data.astype(object) if text else data
+    if direct:
+        import h5py
+
+        with h5py.File(path, "r+") as h5:
+            for name, data, axis, rows in direct:
+                chunk_writer = h5[name].id
+                for offset, blob in _deflated_chunks(data, axis, rows):
+                    chunk_writer.write_direct_chunk(offset, blob)
+
+
+def _chunk_rows(data: np.ndarray, axis: int) -> int:
+    """Samples along ``axis`` of one chunk: all of them, or as many as fit in :data:`CHUNK_BYTES`."""
+    per_row = data.nbytes // max(1, data.shape[axis])
+    return int(max(1, min(data.shape[axis], CHUNK_BYTES // max(1, per_row))))
+
+
+def _deflated_chunks(data: np.ndarray, axis: int, rows: int) -> Iterator[tuple[tuple[int, ...], bytearray]]:
+    """The chunks of ``data`` (``rows`` samples along ``axis``; the last one padded with zeros to a whole
+    chunk, as HDF5 stores edge chunks) as HDF5's shuffle and deflate filters store them: the bytes of the
+    elements regrouped by byte position, then a zlib stream (libdeflate, :data:`DEFLATE_LEVEL`); with their
+    offsets in ``data``."""
+    from deflate import zlib_compress
+
+    size = data.shape[axis]
+    for start in range(0, size, rows):
+        index = [slice(None)] * data.ndim
+        index[axis] = slice(start, start + rows)
+        block = data[tuple(index)]
+        if block.shape[axis] < rows:
+            pad = [(0, 0)] * data.ndim
+            pad[axis] = (0, rows - block.shape[axis])
+            block = np.pad(block, pad)
+        raw = np.ascontiguousarray(block).view(np.uint8).reshape(-1, data.itemsize)
+        offset = tuple(start if i == axis else 0 for i in range(data.ndim))
+        shuffled = np.ascontiguousarray(raw.T) if data.itemsize > 1 else raw
+        yield offset, zlib_compress(shuffled.data, DEFLATE_LEVEL)
 
 
 #: Suffix of a history file while a :class:`HistoryWriter` helper writes it (renamed when complete).
@@ -350,7 +411,7 @@ class HistoryWriter:
 
     The helper is a ``python -m vfcc.report.netcdf`` subprocess (not ``multiprocessing``: a script calling
     :func:`vfcc.study.runner.run_study` needs no ``__main__`` guard) fed through its stdin by one thread
-    of this process; it imports numpy and netCDF4 only (no xarray: it receives plain arrays).
+    of this process; it imports numpy, netCDF4, h5py and deflate only (no xarray: it receives plain arrays).
     """
 
     def __init__(self) -> None:
