@@ -21,7 +21,7 @@ from typer.core import TyperGroup
 
 from vfcc._version import __version__
 
-from ._common import EXIT_BAD_INPUT, EXIT_CODES_HELP, EXIT_INTERRUPTED, click, error_payload, print_json
+from ._common import EXIT_BAD_INPUT, EXIT_CODES_HELP, EXIT_INTERRUPTED, click, error_payload, print_json, without_dask
 
 
 class _VfccGroup(TyperGroup):
@@ -112,6 +112,24 @@ for _name in _COMMAND_MODULES:
     importlib.import_module(_name).register(app)
 
 
+#: Commands whose process never hands xarray a dask array: :func:`main` marks dask absent for them
+#: (:func:`vfcc.cli._common.without_dask`). Not ``sweep`` or ``optimize`` (they may run on a dask cluster).
+NO_DASK_COMMANDS = frozenset({"reproduce"})
+
+
+def command_of(argv: Sequence[str]) -> str | None:
+    """The command named in ``argv`` (the first word after the root options), or None."""
+    words = iter(argv)
+    for word in words:
+        if word == "--memory-budget":  # the one root option with a separate value
+            next(words, None)
+        elif not word.startswith("-"):
+            return word
+    return None
+
+
 def main() -> None:
     """Entry point of the ``vfcc`` console script."""
+    if command_of(sys.argv[1:]) in NO_DASK_COMMANDS:
+        without_dask()
     app()

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -46,6 +47,18 @@ EXIT_CODES_HELP = (
     "Exit codes: 0 ok, 1 an objective failed (only with --strict), 2 bad input, "
     "3 a run that is not valid, 130 interrupted."
 )
+
+
+def without_dask() -> None:
+    """Mark dask as not installed in this process, unless it is imported already.
+
+    xarray imports ``dask`` and ``dask.array`` (≈ 0.3 + 1.1 s of CPU measured at load 12, the GIL held;
+    in ``vfcc reproduce`` inside a study task) on the first ``Variable`` of a process whenever dask is
+    installed, only to recognise dask arrays. A command whose process never has one calls this before
+    anything imports xarray; the processes it starts (helpers, spawned workers) start afresh.
+    """
+    # None in sys.modules: "import dask" raises ImportError, and xarray takes dask as not installed
+    sys.modules.setdefault("dask", None)  # type: ignore[arg-type]
 
 
 def to_jsonable(value: Any) -> Any:
