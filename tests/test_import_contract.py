@@ -30,11 +30,12 @@ PLOTTING = ("matplotlib", "mpl_toolkits", "PIL", "fontTools")
 UNUSED_BY_THE_STUDY = ("scipy.optimize", "scipy.special", "scipy.integrate", "scipy.stats", "pymoo",
                        "distributed", "openseespy", "netCDF4")  # fmt: skip
 
-#: Runs ``CODE`` (the process under test) and writes its loaded modules to $VFCC_MODULES_OUT at exit.
+#: Runs ``CODE`` (the process under test) and writes its loaded modules to $VFCC_MODULES_OUT at exit
+#: (a name marked absent, None in ``sys.modules``, as "NAME (absent)").
 _PROBE = (
     "import atexit, json, os, sys\n"
     "atexit.register(lambda: open(os.environ['VFCC_MODULES_OUT'], 'w').write("
-    "json.dumps(sorted(k for k, v in sys.modules.items() if v is not None))))\n"
+    "json.dumps(sorted(k if v is not None else k + ' (absent)' for k, v in sys.modules.items()))))\n"
 )
 
 
@@ -113,3 +114,30 @@ def test_attribute_docstrings_equal_pydantics_own() -> None:
             docs = extract_docstrings_from_cls(owner, use_inspect=True)
             expected[name] = info.description if info.description is not None else docs.get(name, "")
         assert attribute_docstrings(model) == expected, model.__name__
+
+
+@pytest.mark.parametrize(("args", "absent"), [(("reproduce", "--help"), True), (("--memory-budget", "8G", "reproduce",
+                                              "--help"), True), (("sweep", "--help"), False), (("--help",), False)])
+def test_reproduce_marks_dask_absent(tmp_path: Path, args: tuple[str, ...], absent: bool) -> None:
+    # xarray imports dask.array (≈ 1.4 s CPU) on a process's first Variable when dask is installed;
+    # `vfcc reproduce` never has a dask array, so its process marks dask absent (cli.NO_DASK_COMMANDS)
+    loaded = _loaded(_run_module("vfcc", *args), tmp_path)
+    assert ("dask (absent)" in loaded) is absent
+    assert "dask" not in loaded
+
+
+def test_dask_absent_histories_and_datasets_still_work(tmp_path: Path) -> None:
+    """With dask marked absent, xarray builds, computes on and round-trips a Dataset through netCDF."""
+    code = (
+        "import numpy as np\n"
+        "from vfcc.cli._common import without_dask\n"
+        "without_dask()\n"
+        "import xarray as xr\n"
+        "ds = xr.Dataset({'a': (('time', 'story'), np.arange(12.0).reshape(4, 3))}, coords={'time': np.arange(4.0)})\n"
+        "assert float(abs(ds['a']).max('time').sum()) == 9.0 + 10.0 + 11.0\n"
+        f"ds.to_netcdf({str(tmp_path / 'x.nc')!r}, format='NETCDF4', encoding={{'a': {{'zlib': True}}}})\n"
+        f"back = xr.open_dataset({str(tmp_path / 'x.nc')!r}).load()\n"
+        "assert back['a'].values.tolist() == ds['a'].values.tolist()\n"
+    )
+    loaded = _loaded(code, tmp_path)
+    assert "xarray" in loaded and "dask (absent)" in loaded and "dask.array" not in loaded
