@@ -13,7 +13,7 @@ from PIL import Image
 
 from vfcc.errors import InvalidInputError
 from vfcc.report.figures import save_figure
-from vfcc.report.render import FigureRenderer, figure_bytes
+from vfcc.report.render import FigureRenderer, OpaqueAggCanvas, figure_bytes, png_file
 
 
 def _spectra_like() -> Figure:
@@ -201,3 +201,27 @@ def test_helpers_warm_up_before_the_first_figure() -> None:
     with FigureRenderer(1, ("png",), 100) as renderer:
         renderer.submit("good", Figure(figsize=(2, 1.5)))
         assert [name for name, _ in renderer.results()] == ["good"]
+
+
+@pytest.mark.parametrize("channels", [3, 4])
+def test_png_file_gives_back_the_pixels_dpi_and_text(channels: int) -> None:
+    """Written by :func:`png_file`, read by PIL: the same bytes of every pixel (row differences wrap modulo 256)."""
+    pixels = np.random.default_rng(1).integers(0, 256, (41, 29, channels), dtype=np.uint8)
+    pixels[7:12] = 255  # runs of equal rows too
+    with Image.open(io.BytesIO(png_file(pixels, 300.0, {"Software": "vfcc", "Title": "é"}))) as img:
+        img.load()
+        assert img.mode == ("RGB" if channels == 3 else "RGBA") and np.array_equal(np.asarray(img), pixels)
+        assert img.info["Software"] == "vfcc" and img.info["Title"] == "é" and round(img.info["dpi"][0]) == 300
+
+
+def test_pil_options_and_non_latin1_text_still_go_through_pil() -> None:
+    fig = Figure(figsize=(1.0, 1.0))
+    fig.add_subplot().plot([0, 1])
+    OpaqueAggCanvas(fig)
+    for kwargs in ({"pil_kwargs": {"compress_level": 1}}, {"metadata": {"Title": "Δ drift"}}):
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=50, **kwargs)  # type: ignore[arg-type]
+        with Image.open(buf) as img:
+            assert img.size == (50, 50) and img.mode == "RGB"
+            if "metadata" in kwargs:
+                assert img.info["Title"] == "Δ drift"

@@ -47,6 +47,10 @@ MAX_FIGURE_PROCESSES = 8
 #: on the study's 7 figures at 300 dpi, ``benchmarks/README.md``, "Figures").
 #: ``pil_kwargs={"compress_level": ...}`` overrides it.
 PNG_COMPRESS_LEVEL = 4
+#: PNG row filter of every row (ASSUMED: 2, "Up", the difference to the row above; PIL tries all five per
+#: row and keeps the smallest, which takes ≈ 2/3 of its encoding CPU): the same pixels, ≈ 3× less
+#: encoding CPU, files of the study's figures within ≈ 2 % (``benchmarks/README.md``, "Figures").
+PNG_ROW_FILTER = 2
 
 
 class CachingRendererAgg(RendererAgg):
@@ -131,21 +135,70 @@ class OpaqueAggCanvas(FigureCanvasAgg):
         """
         import matplotlib
         import numpy as np
-        from PIL import Image, PngImagePlugin
+        from matplotlib import cbook
 
         FigureCanvasAgg.draw(self)
         rgba = np.asarray(self.buffer_rgba())
-        info = PngImagePlugin.PngInfo()
-        for key, value in {"Software": f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/",
-                           **(metadata or {})}.items():  # fmt: skip
-            if value is not None:
-                info.add_text(key, value)
-        image = Image.frombuffer("RGBA", (rgba.shape[1], rgba.shape[0]), rgba, "raw", "RGBA", 0, 1)
-        if rgba[..., 3].min() == 255:  # opaque: RGB
-            image = image.convert("RGB")
+        text = {key: value for key, value in {"Software": f"Matplotlib version{matplotlib.__version__}, "
+                                                          "https://matplotlib.org/", **(metadata or {})}.items()
+                if value is not None}  # fmt: skip
+        opaque = rgba[..., 3].min() == 255
         dpi = self.figure.dpi
+        if not pil_kwargs and all(_latin1(k) and _latin1(v) for k, v in text.items()):  # the common case
+            with cbook.open_file_cm(filename_or_obj, "wb") as file:
+                file.write(png_file(rgba[..., :3] if opaque else rgba, dpi, text))
+            return
+        from PIL import Image, PngImagePlugin
+
+        info = PngImagePlugin.PngInfo()
+        for key, value in text.items():
+            info.add_text(key, value)
+        image = Image.frombuffer("RGBA", (rgba.shape[1], rgba.shape[0]), rgba, "raw", "RGBA", 0, 1)
+        if opaque:  # opaque: RGB
+            image = image.convert("RGB")
         image.save(filename_or_obj, **{"format": "png", "dpi": (dpi, dpi), "pnginfo": info,
                                        "compress_level": PNG_COMPRESS_LEVEL, **(pil_kwargs or {})})  # fmt: skip
+
+
+def _latin1(text: str) -> bool:
+    """``text`` fits a PNG tEXt chunk (Latin-1)."""
+    try:
+        text.encode("latin-1")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
+def png_file(pixels: Any, dpi: float, text: dict[str, str]) -> bytes:
+    """A PNG file of ``pixels`` (height × width × 3 RGB or 4 RGBA, uint8) at ``dpi`` with Latin-1 ``text``.
+
+    Every row is filtered with :data:`PNG_ROW_FILTER` ("Up": the bytes minus those of the row above,
+    modulo 256; the first row is as is) and deflated in one zlib stream at :data:`PNG_COMPRESS_LEVEL`;
+    chunks IHDR, pHYs (``dpi`` as pixels per metre, rounded as PIL does), tEXt, IDAT, IEND (PNG
+    specification, 2nd edition, §§ 5, 9, 11). Any PNG reader gives back ``pixels`` exactly.
+    """
+    import struct
+    import zlib
+
+    import numpy as np
+
+    height, width, channels = pixels.shape
+    rows = np.empty((height, width * channels + 1), np.uint8)
+    rows[:, 0] = PNG_ROW_FILTER
+    filtered = rows[:, 1:].reshape(height, width, channels)  # (a view of the rows after their filter byte)
+    filtered[0] = pixels[0]
+    np.subtract(pixels[1:], pixels[:-1], out=filtered[1:])  # uint8: modulo 256
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    data = zlib.compress(rows.data, PNG_COMPRESS_LEVEL)
+    per_metre = int(dpi / 0.0254 + 0.5)
+    header = struct.pack(">IIBBBBB", width, height, 8, 2 if channels == 3 else 6, 0, 0, 0)  # 8 bit, RGB/RGBA
+    return b"".join([b"\x89PNG\r\n\x1a\n", chunk(b"IHDR", header),
+                     chunk(b"pHYs", struct.pack(">IIB", per_metre, per_metre, 1)),
+                     *(chunk(b"tEXt", k.encode("latin-1") + b"\0" + v.encode("latin-1")) for k, v in text.items()),
+                     chunk(b"IDAT", data), chunk(b"IEND", b"")])  # fmt: skip
 
 
 def figure_bytes(fig: Figure, formats: Sequence[str], dpi: float) -> dict[str, bytes]:
