@@ -21,6 +21,12 @@ Run on demand (not a test)::
 3. The PNG files of each side are compared with the reference's: same names, pixel sizes, and the
    share of pixels that differ.
 
+With ``--reproduce``, instead: ``python -m vfcc reproduce --records DIR --workers 2 --json`` of the reference
+and of this code, interleaved (``--repeats`` pairs): wall, CPU of the process tree, peak resident memory of
+the tree (psutil, every 50 ms), the study's runtime and the tail after it (``elapsed − runtime``: the report,
+whose figures this code draws partly beside the study), the figures' pixels and the tables compared.
+Writes ``results/bench_figures_reproduce.json``.
+
 Writes ``results/bench_figures.json``.
 """
 
@@ -35,6 +41,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 HERE = Path(__file__).resolve().parent
 SRC = HERE.parent / "src"
@@ -98,6 +105,65 @@ def _child(src: Path, *args: str) -> str:
     return proc.stdout.strip().splitlines()[-1]
 
 
+def measure_reproduce(src: Path, records: str, out: Path) -> dict[str, float]:
+    """Wall, tree CPU [s], peak tree RSS [MB], study runtime and tail [s] of one ``vfcc reproduce`` of ``src``."""
+    import psutil
+
+    cmd = [sys.executable, "-m", "vfcc", "reproduce", "--out", str(out), "--workers", "2", "--json"]
+    cmd += [] if records == "none" else ["--records", records]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    load, t0 = os.getloadavg()[0], time.perf_counter()
+    proc = subprocess.Popen(cmd, env=dict(os.environ, PYTHONPATH=str(src)), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    root, peak = psutil.Process(proc.pid), 0
+    while proc.poll() is None:
+        try:
+            peak = max(peak, sum(p.memory_info().rss for p in [root, *root.children(recursive=True)]))
+        except psutil.Error:
+            pass
+        time.sleep(0.05)
+    wall = time.perf_counter() - t0
+    stdout, stderr = proc.communicate()
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode not in (0, 1):  # (1: a finding of the paper that does not hold)
+        raise SystemExit(f"vfcc reproduce on {src} failed:\n{stderr[-3000:]}")
+    summary = json.loads(stdout[stdout.index("{"):])
+    return {"wall": wall, "cpu": after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime,
+            "peak_rss_MB": peak / 1e6, "runtime": summary["runtime"], "tail": summary["elapsed"] - summary["runtime"],
+            "load": load, "load_after": os.getloadavg()[0]}  # fmt: skip
+
+
+def reproduce_main(args: argparse.Namespace, record: Any) -> None:
+    """``--reproduce``: ``vfcc reproduce`` of the reference and this code, interleaved (see the module docstring)."""
+    from bench_reproduce import compare_tables
+
+    sides = [("reference", args.reference_src), ("this", SRC)] if args.reference_src else [("this", SRC)]
+    runs: dict[str, list[dict[str, float]]] = {label: [] for label, _ in sides}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(args.repeats):
+            for label, src in sides:
+                m = measure_reproduce(src, args.records, Path(tmp) / f"{label}{i}")
+                runs[label].append(m)
+                for key in ("wall", "cpu", "tail"):
+                    record.time(f"reproduce {label} {key}", m[key])
+                print(f"{label} #{i + 1}: " + ", ".join(f"{k} {v:.1f}" for k, v in m.items()), flush=True)
+        if args.reference_src:
+            same = compare_figures(Path(tmp) / "reference0", Path(tmp) / "this0")
+            tables = compare_tables(Path(tmp) / "reference0", Path(tmp) / "this0")
+            record.result("figures of 'this' vs 'reference'", same)
+            record.result("tables of 'this' vs 'reference'", tables)
+            print(f"figures: {json.dumps(same)}\ntables: {json.dumps(tables)}")
+    record.result("runs", runs)
+    if args.reference_src:
+        best = {label: {k: min(m[k] for m in ms) for k in ("wall", "cpu", "tail", "peak_rss_MB")}
+                for label, ms in runs.items()}  # fmt: skip
+        record.result("best", best)
+        for key in ("wall", "cpu", "tail"):
+            record.ratio(f"vfcc reproduce {key}: reference / this", best["reference"][key] / best["this"][key])
+            print(f"{key}: reference / this = {best['reference'][key] / best['this'][key]:.2f}")
+    record.write()
+
+
 def compare_figures(reference: Path, new: Path) -> dict[str, object]:
     """Names, pixel sizes and the share of differing pixels of ``new``'s PNG figures against ``reference``'s."""
     import numpy as np
@@ -126,7 +192,12 @@ def main() -> None:
     parser.add_argument("--records", default=str(DEFAULT_RECORDS), help="record folder, or 'none' (synthetic)")
     parser.add_argument("--result", type=Path, default=Path(tempfile.gettempdir()) / "vfcc_bench_figures.pkl",
                         help="pickled study result (built once, then reused)")  # fmt: skip
+    parser.add_argument("--reproduce", action="store_true", help="time `vfcc reproduce` of both trees instead")
     args = parser.parse_args()
+    if args.reproduce:
+        reproduce_main(args, Record("bench_figures_reproduce", "vfcc reproduce, reference vs this: wall, CPU, peak "
+                                                               "RSS, the tail after the study"))  # fmt: skip
+        return
     record = Record("bench_figures", "write_report of one study result (the figures): reference vs this, CPU and wall")
     builder = args.reference_src or SRC
     if not args.result.exists():
