@@ -78,7 +78,7 @@ def test_simulate_out_writes_a_valid_run(tmp_path: Path) -> None:
 
 
 class _Interrupt:
-    def __call__(self, config: Any, *, progress: Any = None, workers: Any = None) -> Any:
+    def __call__(self, config: Any, *, progress: Any = None, workers: Any = None, **options: Any) -> Any:
         raise KeyboardInterrupt
 
 
@@ -143,7 +143,7 @@ def test_a_finished_reproduce_lists_its_outputs_and_refuses_a_blind_rerun(
         (out / "report.html").write_text("r")
         return out / "report.html"
 
-    monkeypatch.setattr(vfcc.study.runner, "run_study", lambda config, progress=None, workers=None: _Result())
+    monkeypatch.setattr(vfcc.study.runner, "run_study", lambda config, progress=None, workers=None, **_: _Result())
     monkeypatch.setattr(vfcc.study.report, "write_report", fake_report)
 
     class _Verdict:  # the study's verdict is not under test here (tests/report covers it)
