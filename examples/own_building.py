@@ -8,7 +8,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from vfcc.cli.model import model_summary
+from vfcc.design.summary import model_summary
 from vfcc.config import load_model
 from vfcc.hazards.blast import blast_preset
 from vfcc.hazards.excitations import blast_excitation
