@@ -106,13 +106,14 @@ def _cpu_best(fn: Callable[[], object], repeat: int) -> float:
     return min(times)
 
 
-def _two_threads(fn: Callable[[], object], repeat: int) -> float:
-    """Best wall time [s] of two concurrent calls of ``fn`` (each thread its own data)."""
+def _two_threads(fns: tuple[Callable[[], object], Callable[[], object]], repeat: int) -> float:
+    """Best wall time [s] of the two calls ``fns`` run at once (give each its own data: a shared output
+    array bounces between the cores' caches)."""
     best = np.inf
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         for _ in range(repeat):
             t0 = time.perf_counter()
-            for f in [pool.submit(fn), pool.submit(fn)]:
+            for f in [pool.submit(fn) for fn in fns]:
                 f.result()
             best = min(best, time.perf_counter() - t0)
     return best
@@ -189,13 +190,13 @@ def main() -> None:
         record.ratio(f"{label} floor of the products / goal", floor / goal, "< 1 for the goal to be reachable")
         record.ratio(f"{label} measured / floor", t / floor, "")
         print(f"{label}: {1e3 * t:6.1f} ms; products alone: {1e3 * floor:6.1f} ms; goal {1e3 * goal:.0f} ms")
-    twin = (maps.step.arrays(), w.copy(), no_drive, out_s.copy())
-    alone = lambda: _repeat_banded(*twin, STEPS)  # noqa: E731
+    twins = [(maps.step.arrays(), w.copy(), no_drive.copy(), out_s.copy()) for _ in range(2)]
+    alone, other = (lambda t=t: _repeat_banded(*t, STEPS) for t in twins)
     for _ in range(args.repeat):  # interleaved: one thread, then two at once (wall time both)
         t0 = time.perf_counter()
         alone()
         record.time("step column-banded, 1 thread (wall)", time.perf_counter() - t0)
-        record.time("step column-banded, 2 threads at once (wall)", _two_threads(alone, 1))
+        record.time("step column-banded, 2 threads at once (wall)", _two_threads((alone, other), 1))
     one = record.best("step column-banded, 1 thread (wall)")
     pair = record.best("step column-banded, 2 threads at once (wall)")
     record.ratio("2 threads / 1 thread throughput, step product", 2.0 * one / pair, ">= 1.8 (issue 12 batch goal)")
