@@ -372,7 +372,8 @@ def nonlinear_kernel(
     commands: FloatArray,
     indents: FloatArray,
 ) -> None:  # pragma: no cover
-    """Nonlinear time stepping of a batch of records (REFERENCE §10), all products row-segmented.
+    """Nonlinear time stepping of a batch of records (REFERENCE §10): the step and the controller read-out
+    are column-banded products, the sensor read-outs row-segmented.
 
     The working vector w_k holds the loop state s_k (physical X or real modal z), the device forces F_k
     held over the step and the m active exogenous inputs u_k, u_{k+1}, at the positions ``layout`` =
