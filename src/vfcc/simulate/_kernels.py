@@ -162,8 +162,11 @@ class Segmented:
         return out
 
 
-def _kept(matrix: FloatArray, column_scale: FloatArray | None, tolerance: float) -> tuple[FloatArray, np.ndarray]:
-    """(matrix as floats, mask of the entries kept: |M_ij| s_j > tolerance · max_l |M_il| s_l and M_ij ≠ 0)."""
+def kept_entries(
+    matrix: FloatArray, column_scale: FloatArray | None = None, tolerance: float = DROP_TOLERANCE
+) -> tuple[FloatArray, np.ndarray]:
+    """(matrix as floats, mask of the entries kept: |M_ij| s_j > tolerance · max_l |M_il| s_l and M_ij ≠ 0):
+    the one dropping rule of :func:`segmented` and :func:`banded`."""
     m = np.asarray(matrix, dtype=float)
     scaled = np.abs(m) if column_scale is None else np.abs(m) * np.asarray(column_scale)[None, :]
     row_max = scaled.max(axis=1, initial=0.0)[:, None]
@@ -184,7 +187,7 @@ def segmented(
     non-zero entry (exact). Runs closer than ``merge_gap`` columns are merged (a large value: one run
     per row, from its first to its last kept column).
     """
-    m, keep = _kept(matrix, column_scale, tolerance)
+    m, keep = kept_entries(matrix, column_scale, tolerance)
     return Segmented(m, keep, merge_gap=merge_gap)
 
 
@@ -218,12 +221,10 @@ class ColumnBands:
         groups = -(-cols // BAND_GROUP)
         self.values = np.zeros((groups * BAND_GROUP, rows))
         self.values[:cols] = np.where(keep, matrix, 0.0).T
-        touched = np.zeros((groups * BAND_GROUP, rows), dtype=bool)
-        touched[:cols] = keep.T
         self.start = np.zeros(groups, dtype=np.int64)
         self.end = np.zeros(groups, dtype=np.int64)
         for g in range(groups):
-            hit = np.flatnonzero(touched[g * BAND_GROUP : (g + 1) * BAND_GROUP].any(axis=0))
+            hit = np.flatnonzero(keep[:, g * BAND_GROUP : (g + 1) * BAND_GROUP].any(axis=1))
             if hit.size:
                 self.start[g] = hit[0] - hit[0] % BAND_ALIGN
                 self.end[g] = hit[-1] + 1
@@ -252,7 +253,7 @@ def banded(
     matrix: FloatArray, column_scale: FloatArray | None = None, *, tolerance: float = DROP_TOLERANCE
 ) -> ColumnBands:
     """Column-banded form of ``matrix`` keeping the entries :func:`segmented` keeps (same rule)."""
-    m, keep = _kept(matrix, column_scale, tolerance)
+    m, keep = kept_entries(matrix, column_scale, tolerance)
     return ColumnBands(m, keep)
 
 

@@ -257,7 +257,7 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         square[:n_s, :n_s] = discrete.Ad
         square[:n_s, n_s:] = inputs
         scale = _kernels.balanced_scale(square)
-        keep = _kernels.segmented(square, scale, merge_gap=1).dense() != 0.0
+        keep = _kernels.kept_entries(square, scale)[1]
         coupled = n_s + nc  # states and forces are ordered by RCM; the (dense) load columns stay last
         pattern = keep[:coupled, :coupled]
         order = scipy.sparse.csgraph.reverse_cuthill_mckee(
