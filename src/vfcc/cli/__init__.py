@@ -129,7 +129,10 @@ def command_of(argv: Sequence[str]) -> str | None:
 
 
 def main() -> None:
-    """Entry point of the ``vfcc`` console script."""
+    """Entry point of the ``vfcc`` console script (glibc malloc tuned first: :mod:`vfcc._allocator`)."""
+    from vfcc._allocator import tune_allocator
+
+    tune_allocator()
     if command_of(sys.argv[1:]) in NO_DASK_COMMANDS:
         without_dask()
     app()
