@@ -378,17 +378,19 @@ def nonlinear_kernel(
 
     The working vector w_k holds the loop state s_k (physical X or real modal z), the device forces F_k
     held over the step and the m active exogenous inputs u_k, u_{k+1}, at the positions ``layout`` =
-    (state, force, u_k, u_{k+1} positions) — an order that makes each row of the step map one short
-    contiguous run. Per step k::
+    (state, force, u_k, u_{k+1} positions): w = [s_k in row order | zero pad | F_k | u_k | u_{k+1}]
+    (``_nonlinear._w_positions``). The step writes s_{k+1} straight into the first slots of the other of
+    two working vectors, and ``ctrl`` reads s_k from the first slots of w_k. Per step k::
 
-        y_k = [x_c; ẋ_c] = s_k[read_index] (or ``read`` s_k),  q_k = ``ctrl`` s_k
+        y_k = [x_c; ẋ_c] = w_k[state positions of read_index] (or ``read`` w_k),  q_k = ``ctrl`` w_k
         F_act = controller(kind, q_k, ẋ_c)                   (devices._kernels.controller_commands)
                 (LQG: q_k = −G_f X̂_k with ``ctrl_params`` = −G_f, and the estimated ẋ_c = X̂_k[vel0:])
         F_k = friction(F_act, ẋ_c) + bumpers(x_c, ẋ_c)       (held over the step)
         s_{k+1} = ``step`` w_k + d_k = Φ s_k + Γ_f F_k + G0 u_k + G1 u_{k+1}   (exact: FOH loads, ZOH forces)
 
-    ``step`` is column-banded (:class:`ColumnBands`); its row r is the state ``row_state[r]`` (the states in
-    their w order, so that each group of columns touches one short band of rows).
+    ``step`` is column-banded (:class:`ColumnBands`); its row r is the state ``row_state[r]``, held at
+    w position r (states and forces each in reverse Cuthill–McKee order, so that each group of columns
+    touches one short band of rows).
 
     The drive d_k = G0 u_k + G1 u_{k+1} of the loads does not depend on the state: with ``load_t`` =
     (G0ᵀ, G1ᵀ) ((m, N) in loop coordinates) it is computed ahead for blocks of :data:`DRIVE_BLOCK` steps with
@@ -411,13 +413,19 @@ def nonlinear_kernel(
     n_s = s0.shape[1]
     nc = forces.shape[2]
     state_pos, force_pos, u0_pos, u1_pos = layout
-    w = np.zeros(max(n_s + nc + 2 * m, step[0].shape[0]))  # ≥ the step's (padded) width
-    t = np.empty(n_s)  # the product's rows (states in row_state order)
+    n_w = max(step[0].shape[0], ctrl[0].shape[0])  # ≥ the products' (padded) widths and every position
+    for positions in layout:
+        for p in positions:
+            n_w = max(n_w, p + 1)
+    w_cur = np.zeros(n_w)  # w_k; the step writes s_{k+1} into the first slots of w_next
+    w_next = np.zeros(n_w)
+    read_w = np.empty(read_index.shape[0], dtype=np.int64)  # positions in w of [x_c; ẋ_c]
+    for j in range(read_index.shape[0]):
+        read_w[j] = state_pos[read_index[j]]
     no_drive = np.zeros(n_s)
     y = np.empty(2 * nc)
     q = np.zeros(max(ctrl[0].shape[1], nc))
     no_q = np.zeros(q.shape[0])
-    s_pad = np.zeros(max(n_s, ctrl[0].shape[0]))  # s_k, padded to the read-out's width
     z = np.empty(nc)
     level = np.empty(nc)
     v_imp = np.empty(nc)
@@ -442,10 +450,10 @@ def nonlinear_kernel(
         level[:] = dev[nc : 2 * nc]
         v_imp[:] = dev[2 * nc : 3 * nc]
         cstate = dev[3 * nc :].copy()
-        w[:] = 0.0
+        w_cur[:] = 0.0
+        w_next[:] = 0.0
         for i in range(n_s):
-            w[state_pos[i]] = s0[b, i]
-            s_pad[i] = s0[b, i]
+            w_cur[state_pos[i]] = s0[b, i]
         states[b, 0] = s0[b]
         block_start = block_end = 0
         for k in range(nt):
@@ -454,14 +462,13 @@ def nonlinear_kernel(
                 block_end = k + load_drive_block(u[b], g0t, g1t, k, drive, drive1)
             if k == nt - 1:  # the state a continued run starts from
                 _store_device_state(z, level, v_imp, cstate, dev)
-            sk = states[b, k]
             if gather:
                 for j in range(2 * nc):
-                    y[j] = sk[read_index[j]]
-            else:
-                seg_matvec(read, sk, y)
+                    y[j] = w_cur[read_w[j]]
+            else:  # modal: the states are the first slots of w, in their own order
+                seg_matvec(read, w_cur, y)
             if control:
-                band_matvec_plus(ctrl, s_pad, no_q, q)
+                band_matvec_plus(ctrl, w_cur, no_q, q)
             fk = forces[b, k]
             if lqg:  # F_req = −G_f X̂ and the estimated ẋ_c
                 for j in range(nc):
@@ -478,13 +485,13 @@ def nonlinear_kernel(
             if k == nt - 1:
                 break
             for j in range(nc):
-                w[force_pos[j]] = fk[j]
+                w_cur[force_pos[j]] = fk[j]
             if lqg or m_drive == 0:  # the loads in the step product; the sensors read u_k
                 for c in range(m):
-                    w[u0_pos[c]] = u[b, k, c]
-                    w[u1_pos[c]] = u[b, k + 1, c]
+                    w_cur[u0_pos[c]] = u[b, k, c]
+                    w_cur[u1_pos[c]] = u[b, k + 1, c]
             if lqg:  # sensors, then the estimator step
-                seg_matvec(meas, w, y_meas)
+                seg_matvec(meas, w_cur, y_meas)
                 for j in range(nc):
                     obs_in[j] = fk[j] + noise[b, k, j]
                 for r in range(ny):
@@ -498,13 +505,11 @@ def nonlinear_kernel(
                     x_next[i] = acc
                 for i in range(n_hat):
                     cstate[i] = x_next[i]
+            band_matvec_plus(step, w_cur, drive[k - block_start] if m_drive > 0 else no_drive, w_next[:n_s])
             sn = states[b, k + 1]
-            band_matvec_plus(step, w, drive[k - block_start] if m_drive > 0 else no_drive, t)
             for r in range(n_s):
-                i = row_state[r]
-                sn[i] = t[r]
-                s_pad[i] = t[r]
-                w[state_pos[i]] = t[r]
+                sn[row_state[r]] = w_next[r]
+            w_cur, w_next = w_next, w_cur
 
 
 def lockstep_group(n_rec: int) -> int:

@@ -224,21 +224,43 @@ class _LoopMaps:
     )
 
     def on_state(self, matrix: FloatArray) -> _kernels.ColumnBands:
-        """A read-out ``matrix`` · X (r × 6n) as a column-banded map of the loop state s."""
-        q = matrix @ self.to_loop
+        """A read-out ``matrix`` · X (r × 6n) as a column-banded map of the loop state s where w holds it
+        (its first slots, in row order)."""
+        on_s = matrix @ self.to_loop
+        q = np.zeros((on_s.shape[0], int(self.layout[0].max(initial=-1)) + 1))
+        q[:, self.layout[0]] = on_s
         if self.read_index.size == 0:  # modal: exact
             return _kernels.banded(q, tolerance=0.0)
-        return _kernels.banded(q, self.state_scale)
+        scale = np.ones(q.shape[1])
+        scale[self.layout[0]] = self.state_scale
+        return _kernels.banded(q, scale)
+
+
+def _w_positions(order: np.ndarray, n_s: int, nc: int, m: int) -> np.ndarray:
+    """Position in w of each state, force and load (in that order): w = [states | pad | forces | u_k | u_{k+1}].
+
+    The states and the forces each keep their relative ``order`` (reverse Cuthill–McKee over both, or
+    the modal order), the states first, so that the step writes s_{k+1} straight into the next working
+    vector; a zero pad rounds them to whole groups of :data:`vfcc.simulate._kernels.BAND_GROUP` (the
+    read-outs read whole groups of s).
+    """
+    order = np.asarray(order)
+    padded = -(-n_s // _kernels.BAND_GROUP) * _kernels.BAND_GROUP
+    position = np.empty(n_s + nc + 2 * m, dtype=np.int64)
+    position[order[order < n_s]] = np.arange(n_s)
+    position[order[order >= n_s]] = padded + np.arange(nc)
+    position[n_s + nc :] = padded + nc + np.arange(2 * m)
+    return position
 
 
 def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | None, n: int, nc: int) -> _LoopMaps:
     """Maps of the compiled loop, memoised on ``discrete``.
 
     Physical coordinates: entries of [Φ | Γ_f | G0 | G1] that are negligible once the units are balanced
-    are dropped (:data:`vfcc.simulate._kernels.DROP_TOLERANCE`, round-off level), and w is ordered by
-    reverse Cuthill–McKee so that each row keeps one short contiguous run (over a 5 ms step Φ couples
-    a story only with the ~10 nearest). Modal coordinates: the exact block-diagonal D and the dense
-    transformed input matrices.
+    are dropped (:data:`vfcc.simulate._kernels.DROP_TOLERANCE`, round-off level), and the states and forces
+    are each ordered by reverse Cuthill–McKee (:func:`_w_positions`) so that each group of columns of
+    the step touches one short band of rows (over a 5 ms step Φ couples a story only with the ~10 nearest).
+    Modal coordinates: the exact block-diagonal D and the dense transformed input matrices.
     """
     key = ("nonlinear-loop", form is not None, active.tobytes())
     cached = discrete._cache.get(key)
@@ -263,13 +285,13 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
         order = scipy.sparse.csgraph.reverse_cuthill_mckee(
             scipy.sparse.csr_matrix(pattern | pattern.T | np.eye(coupled, dtype=bool)), symmetric_mode=True
         )
-        position = np.arange(size, dtype=np.int64)
-        position[order] = np.arange(coupled)
+        position = _w_positions(order, n_s, nc, m)
+        size = int(position.max()) + 1
         step_dense = np.zeros((n_s, size))
         step_dense[:, position] = square[:n_s]
-        w_scale = np.empty(size)
+        w_scale = np.ones(size)
         w_scale[position] = scale
-        cols = coupled if drive else size  # with a drive, the load columns are in load_t
+        cols = size - 2 * m if drive else size  # with a drive, the load columns are in load_t
         row_state = np.argsort(position[:n_s])  # rows ordered like their states in w: short column bands
         step = _kernels.banded(step_dense[row_state, :cols], w_scale[:cols])
         load_rows = np.eye(n_s)
@@ -283,9 +305,13 @@ def _loop_maps(discrete: DiscreteModel, active: np.ndarray, form: ModalForm | No
             d[i : i + 2, i : i + 2] = form.pair_coef[p].reshape(2, 2)
         for p, i in enumerate(form.single_index):
             d[i, i] = form.single_coef[p]
-        position = np.arange(size, dtype=np.int64)
+        position = _w_positions(np.arange(n_s + nc), n_s, nc, m)
+        size = int(position.max()) + 1
         row_state = np.arange(n_s)
-        step = _kernels.banded(np.hstack([d, form.T_inv @ (discrete.Gf if drive else inputs)]), tolerance=0.0)
+        step_modal = np.zeros((n_s, size - 2 * m if drive else size))
+        modal_inputs = form.T_inv @ (discrete.Gf if drive else inputs)
+        step_modal[:, position[: n_s + modal_inputs.shape[1]]] = np.hstack([d, modal_inputs])
+        step = _kernels.banded(step_modal, tolerance=0.0)
         load_rows = form.T_inv
         read_index = np.zeros(0, dtype=np.int64)
         read = _kernels.segmented(select @ form.T, tolerance=0.0)
