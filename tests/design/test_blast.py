@@ -133,3 +133,34 @@ def test_bad_blast_inputs(field: str, value: float, fragment: str) -> None:
         blast_node_response(**{**PAPER9, field: value})
     assert info.value.field == field
     assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("f", "lo", "hi", "root"),
+    [
+        (lambda t: math.cos(t) - t, 0.0, 1.0, 0.7390851332151607),  # the Dottie number (published to 16 digits)
+        (lambda t: t**3 - 2.0, 0.0, 2.0, 2.0 ** (1.0 / 3.0)),
+        (lambda t: math.exp(-40.0 * t) - 1e-6, 0.0, 1.0, math.log(1e6) / 40.0),  # flat tail: many bisections
+        (lambda t: t**5 - t - 1.0, 1.0, 2.0, 1.1673039782614187),  # the real root of x^5 - x - 1 (no radicals)
+        (lambda t: math.sin(t), 3.0, 4.0, math.pi),
+    ],
+)
+def test_bracketed_root_finds_known_roots_within_its_tolerance(f, lo, hi, root) -> None:
+    from scipy.optimize import brentq
+
+    from vfcc.design.blast import ROOT_RTOL, ROOT_XTOL, bracketed_root
+
+    got = bracketed_root(f, lo, hi)
+    assert abs(got - root) <= ROOT_XTOL + ROOT_RTOL * abs(root) + 4 * math.ulp(root)
+    assert abs(got - brentq(f, lo, hi, xtol=ROOT_XTOL, rtol=ROOT_RTOL)) <= 2 * (ROOT_XTOL + ROOT_RTOL * abs(root))
+
+
+def test_bracketed_root_returns_an_end_that_is_a_root_and_rejects_a_bracket_without_a_sign_change() -> None:
+    from vfcc.design.blast import bracketed_root
+
+    assert bracketed_root(lambda t: t - 1.0, 1.0, 2.0) == 1.0
+    assert bracketed_root(lambda t: t - 2.0, 1.0, 2.0) == 2.0
+    with pytest.raises(InvalidInputError, match="bracket"):
+        bracketed_root(lambda t: t * t + 1.0, -1.0, 1.0)
+    with pytest.raises(InvalidInputError, match="bracket"):
+        bracketed_root(lambda t: math.nan, 0.0, 1.0)

@@ -25,13 +25,14 @@ H_r2 = m_b ẋ_c(t_r)/(½ p̂ t_p) (the paper writes m_c; per node it is the nod
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from vfcc._validation import positive_float
-from vfcc.errors import InvalidInputError
+from vfcc.errors import InvalidInputError, SimulationError
 
 KEQ_DIVISOR = 1.825  # eqs. 6–7: k_eq = 2 k_r x̄^1.65 / 3.65
 
@@ -96,6 +97,66 @@ class _Osc:
         r = np.sqrt((u0 * wd) ** 2 + (v0 + u0 * xi * w) ** 2) / wd
         x_max = x_eq + np.exp(-xi * w * tau) * r * np.sqrt(1.0 - xi**2)  # eq. 14 corrected
         return tau, x_max
+
+
+#: Absolute and relative tolerances of :func:`bracketed_root` on the root [s] (ASSUMED: a few ulps of the
+#: times of a blast node, which are ~1e-3 … 1 s; as the ``brentq`` call they replace).
+ROOT_XTOL, ROOT_RTOL = 1e-15, 1e-14
+#: Iterations of :func:`bracketed_root` before it gives up (its bisection steps halve the bracket: 100 of
+#: them reach any tolerance above 2^-100 of the starting bracket).
+ROOT_ITERATIONS = 100
+
+
+def bracketed_root(
+    f: Callable[[float], float], lo: float, hi: float, *, xtol: float = ROOT_XTOL, rtol: float = ROOT_RTOL
+) -> float:
+    """A root of ``f`` in [lo, hi], where f(lo) and f(hi) differ in sign, within xtol + rtol |root| [units
+    of lo]: Brent's method (Brent 1973, *Algorithms for Minimization without Derivatives*, ch. 4:
+    inverse-quadratic or secant steps, bisection whenever they do not shrink the bracket fast enough).
+
+    Here rather than ``scipy.optimize.brentq`` (the same method and tolerances): importing
+    ``scipy.optimize`` costs ≈ 0.3–1 s of CPU (with ``scipy.special``, ``scipy.fft``, ``scipy.spatial``),
+    which only the blast design of ``vfcc reproduce`` needed.
+    """
+    a, b = float(lo), float(hi)
+    fa, fb = float(f(a)), float(f(b))
+    if fa == 0.0:
+        return a
+    if fb == 0.0:
+        return b
+    if (fa > 0.0) == (fb > 0.0) or math.isnan(fa) or math.isnan(fb):
+        raise InvalidInputError("bracket", (a, b), f"ends where f differs in sign (f = {fa:.6g}, {fb:.6g})")
+    c, fc = a, fa
+    step = prev_step = b - a
+    for _ in range(ROOT_ITERATIONS):
+        if (fb > 0.0) == (fc > 0.0):  # the root lies between a and b: c takes a's place
+            c, fc = a, fa
+            step = prev_step = b - a
+        if abs(fc) < abs(fb):  # b is the best estimate so far
+            a, b, c, fa, fb, fc = b, c, b, fb, fc, fb
+        tol = 0.5 * (xtol + rtol * abs(b))
+        half = 0.5 * (c - b)
+        if abs(half) <= tol or fb == 0.0:
+            return b
+        if abs(prev_step) >= tol and abs(fa) > abs(fb):
+            s = fb / fa
+            if a == c:  # secant through a and b
+                p, q = 2.0 * half * s, 1.0 - s
+            else:  # inverse quadratic through a, b, c
+                q, r = fa / fc, fb / fc
+                p = s * (2.0 * half * q * (q - r) - (b - a) * (r - 1.0))
+                q = (q - 1.0) * (r - 1.0) * (s - 1.0)
+            q, p = (-q, p) if p > 0.0 else (q, -p)
+            if 2.0 * p < min(3.0 * half * q - abs(tol * q), abs(prev_step * q)):
+                prev_step, step = step, p / q
+            else:  # bisect
+                step = prev_step = half
+        else:
+            step = prev_step = half
+        a, fa = b, fb
+        b += step if abs(step) > tol else math.copysign(tol, half)
+        fb = float(f(b))
+    raise SimulationError(f"bracketed_root: no convergence in {ROOT_ITERATIONS} iterations on [{lo}, {hi}]")
 
 
 def rubber_equilibrium(*, stiffness: Any, k_eq: Any, gap: Any, friction: Any) -> Any:
@@ -171,8 +232,6 @@ def blast_node_response(
     k_se: structural modal stiffness [N/m] for H_cb, H_r1 (NaN if not given).
     omega_s: structural frequency [rad/s] for lam (NaN if not given).
     """
-    from scipy.optimize import brentq  # here: scipy.optimize is ≈ 1 s of import that most commands never use
-
     m = positive_float("mass", mass, unit="kg")
     k = positive_float("stiffness", stiffness, unit="N/m")
     fc = positive_float("friction", friction, unit="N", allow_zero=True)
@@ -209,7 +268,7 @@ def blast_node_response(
     if collides:
         if x_p >= l_cr or t_1 <= tp:  # impact during the pulse (paper: t_r >> t_p; not eqs. 16–17)
             upper = min(tp, t_1)
-            t_r = brentq(lambda t: osc.state(0.0, 0.0, a1, b1, t)[0] - l_cr, 0.0, upper, xtol=1e-15, rtol=1e-14)
+            t_r = bracketed_root(lambda t: osc.state(0.0, 0.0, a1, b1, t)[0] - l_cr, 0.0, upper)
             _, v_r = osc.state(0.0, 0.0, a1, b1, t_r)
             notes.append("impact during the pulse; rubber phase solved with the remaining pulse")
             rub = _Osc(m, c, k + k_eq)
@@ -224,7 +283,7 @@ def blast_node_response(
                 tau2, x_r_max = rub.free_peak(xr_p, vr_p, x_r_eq)
                 t_2 = tp + tau2
         else:
-            tau_r = brentq(lambda s: osc.state(x_p, v_p, -fc, 0.0, s)[0] - l_cr, 0.0, t_1 - tp, xtol=1e-15, rtol=1e-14)
+            tau_r = bracketed_root(lambda s: osc.state(x_p, v_p, -fc, 0.0, s)[0] - l_cr, 0.0, t_1 - tp)
             t_r = tp + tau_r
             _, v_r = osc.state(x_p, v_p, -fc, 0.0, tau_r)
             rub = _Osc(m, c, k + k_eq)
@@ -254,8 +313,6 @@ def blast_node_response(
 
 def _first_velocity_zero(osc: _Osc, x0: float, v0: float, a: float, b: float, length: float) -> float | None:
     """First time in (0, length] at which the velocity of a loaded segment falls to zero, or None."""
-    from scipy.optimize import brentq
-
     n = max(16, int(64 * length * osc.wd / (2 * math.pi)) + 1)
     times = [length * i / n for i in range(n + 1)]
     prev = times[0]
@@ -263,6 +320,6 @@ def _first_velocity_zero(osc: _Osc, x0: float, v0: float, a: float, b: float, le
         if osc.state(x0, v0, a, b, t)[1] <= 0.0:
             if osc.state(x0, v0, a, b, prev)[1] <= 0.0:
                 return prev
-            return float(brentq(lambda s: osc.state(x0, v0, a, b, s)[1], prev, t, xtol=1e-15, rtol=1e-14))
+            return bracketed_root(lambda s: osc.state(x0, v0, a, b, s)[1], prev, t)
         prev = t
     return None
