@@ -1,5 +1,5 @@
-"""The Deodatis field's memoised Cholesky factors (issue 12): the same field as the plain algorithm, and a
-changed input never meets a stale memo entry.
+"""The Deodatis field's memoised Cholesky factors (issue 12): the same field as the plain algorithm (within
+round-off), and a changed input never meets a stale memo entry.
 
 The reference below is the simulation written plainly, frequency by frequency: the Kaimal spectrum and
 Davenport coherence from their published formulas (REFERENCE §5), one Cholesky factorisation per
@@ -85,8 +85,10 @@ def _stacked_field(site: WindSite, z: np.ndarray, duration: float, dt: float, se
 def test_the_field_equals_the_plain_per_frequency_algorithm(decay: float) -> None:
     """Against the plain algorithm within 1e-12 of the peak; with full coherence the factors of the rank-one
     S0 + 1e-12 jitter are ill-conditioned (an ulp of S0 moves the field by ~1e-9 of its peak: the plain
-    formulas round differently), so there the field is compared bit for bit with the stacked algorithm
-    it replaced and within 1e-8 with the plain one."""
+    formulas round differently), so there within 1e-8. Against the stacked algorithm (LAPACK's Cholesky of
+    the same S0; the field factors S0 in its own compiled loop since issue 12, session 8: round-off only)
+    within 1e-14 of the peak (measured ≤ 1.2e-15, as the stacked and plain ones differ), with full
+    coherence within 1e-9 (measured 1.5e-10)."""
     site = WindSite(coherence_decay=decay)
     wind._FACTORS.clear()
     for seed in (3, 4):  # the second seed reuses the memoised factors
@@ -94,7 +96,9 @@ def test_the_field_equals_the_plain_per_frequency_algorithm(decay: float) -> Non
         want = _plain_field(site, Z, 300.0, 0.05, seed)
         tol = 1e-12 if decay > 0 else 1e-8
         np.testing.assert_allclose(got, want, rtol=0.0, atol=tol * np.abs(want).max())
-        np.testing.assert_array_equal(got, _stacked_field(site, Z, 300.0, 0.05, seed))
+        stacked = _stacked_field(site, Z, 300.0, 0.05, seed)
+        near = 1e-14 if decay > 0 else 1e-9
+        np.testing.assert_allclose(got, stacked, rtol=0.0, atol=near * np.abs(stacked).max())
 
 
 CHANGES = [
@@ -170,3 +174,37 @@ def test_concurrent_fields_equal_serial_ones() -> None:
         th.join()
     for k, want in enumerate(serial):
         np.testing.assert_array_equal(out[k], want)
+
+
+def _as_kernel_inputs(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(root (N, n), coherence (N, P)) with S_jk = root_j root_k coherence_p for the stack s (N, n, n)."""
+    root = np.sqrt(np.einsum("fii->fi", s))
+    i, l = np.tril_indices(s.shape[1])
+    return np.ascontiguousarray(root), np.ascontiguousarray(s[:, i, l] / (root[:, i] * root[:, l]))
+
+
+def test_the_compiled_cholesky_columns_factor_positive_definite_matrices_and_refuse_others() -> None:
+    from vfcc.hazards._kernels import cholesky_column_nb
+
+    rng = np.random.default_rng(7)
+    a = rng.standard_normal((50, 8, 11))
+    s = a @ a.transpose(0, 2, 1)  # symmetric positive definite
+    want = np.linalg.cholesky(s)
+    root, coh = _as_kernel_inputs(s)
+    for m in range(8):
+        out = np.empty((50, 8 - m))
+        assert cholesky_column_nb(root, coh, m, False, out)
+        np.testing.assert_allclose(out, want[:, m:, m], rtol=0.0, atol=1e-12 * np.abs(want).max())
+    u = rng.standard_normal((50, 8, 1))
+    rank_one = u @ u.transpose(0, 2, 1)  # positive semi-definite, singular: no factor without the jitter
+    root, coh = _as_kernel_inputs(rank_one)
+    out = np.empty((50, 8))
+    assert not cholesky_column_nb(root, coh, 0, False, out)
+    assert cholesky_column_nb(root, coh, 0, True, out)
+    jittered = rank_one + 1e-12 * (np.einsum("fii->f", rank_one) / 8)[:, None, None] * np.eye(8)
+    np.testing.assert_allclose(out, np.linalg.cholesky(jittered)[:, :, 0], rtol=1e-12, atol=0.0)
+    s[3, 2, 2] = -1.0  # an indefinite matrix in the stack: refused
+    root = np.sqrt(np.abs(np.einsum("fii->fi", s)))
+    i, l = np.tril_indices(8)
+    coh = np.ascontiguousarray(s[:, i, l] / (root[:, i] * root[:, l]))
+    assert not cholesky_column_nb(root, coh, 5, False, np.empty((50, 3)))

@@ -149,3 +149,53 @@ def oscillator_variance_py(wf: FloatArray, gw: FloatArray, w_osc: FloatArray, da
         h2 = 1.0 / ((wj**2 - wf[None, :] ** 2) ** 2 + (2.0 * damping * wj * wf[None, :]) ** 2)
         out[start : start + chunk] = h2 @ gw
     return out
+
+
+@njit(cache=True, nogil=True)
+def cholesky_column_nb(root: np.ndarray, coherence: np.ndarray, m: int, jitter: bool, out: np.ndarray) -> bool:
+    """Column m of the lower Cholesky factor L of S = L Lᵀ at each of N frequencies: out[f, j − m] = L_jm,
+    rows j ≥ m (``out`` (N, n − m)). Returns False if a matrix is not positive definite (a pivot ≤ 0 or
+    NaN: LAPACK ``potrf``'s test), when ``out`` is incomplete.
+
+    S_jk = root[f, j] root[f, k] coherence[f, p] on the pairs (j, k), k <= j, of the lower triangle in the
+    order of ``numpy.tril_indices(n)`` (p = j(j + 1)/2 + k; P = n(n + 1)/2 columns of ``coherence``; the
+    product in the order of :func:`vfcc.hazards.wind._pair_cross_spectra`); with ``jitter`` each matrix
+    gets 1e-12 × its mean diagonal (at least the smallest normal number) on its diagonal. Every matrix
+    is factored whole (all n columns), so that whether it factors does not depend on m:
+    L_kk = sqrt(S_kk − Σ_{q<k} L_kq²), L_jk = (S_jk − Σ_{q<k} L_jq L_kq) / L_kk, the sums subtracted in
+    the order q = 0, 1, … (column by column, each column's updates of the later ones along contiguous
+    rows). Releases the GIL.
+    """
+    nf = root.shape[0]
+    n = root.shape[1]
+    st = np.zeros((n, n))  # st[k, j] = S_jk (j >= k), overwritten by L_jk: row k holds column k
+    tiny = np.finfo(np.float64).tiny
+    for f in range(nf):
+        p = 0
+        for j in range(n):
+            rj = root[f, j]
+            for k in range(j + 1):
+                st[k, j] = rj * root[f, k] * coherence[f, p]
+                p += 1
+        if jitter:
+            trace = 0.0
+            for j in range(n):
+                trace += st[j, j]
+            add = 1e-12 * max(trace / n, tiny)
+            for j in range(n):
+                st[j, j] += add
+        for k in range(n):
+            d = st[k, k]
+            if not d > 0.0:
+                return False
+            pivot = np.sqrt(d)
+            st[k, k] = pivot
+            for j in range(k + 1, n):
+                st[k, j] /= pivot
+            for c in range(k + 1, n):
+                lck = st[k, c]
+                for j in range(c, n):
+                    st[c, j] -= st[k, j] * lck
+        for j in range(m, n):
+            out[f, j - m] = st[m, j]
+    return True

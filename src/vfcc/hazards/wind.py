@@ -731,8 +731,6 @@ def _deodatis_fft(
     return out
 
 
-#: Frequencies per stacked Cholesky call of :func:`factor_columns` (ASSUMED; only speed depends on it).
-FACTOR_BLOCK = 512
 #: Factor sets kept by :func:`factor_columns` (ASSUMED: 8 sets of ≤ 3.4 MB each for 20 heights and
 #: N = 2048; the study simulates ≤ 3 sites per building, each for several seeds).
 FACTOR_ENTRIES = 8
@@ -767,39 +765,29 @@ def factor_columns(site: WindSite, z: FloatArray, n_freq: int, dw: float) -> tup
 
 
 def _factor_columns(site: WindSite, z: FloatArray, n_freq: int, dw: float) -> tuple[FloatArray, ...]:
-    """:func:`factor_columns` computed: the lower triangles of eq. 37 (the Cholesky factorisation reads
-    nothing else), in stacks of :data:`FACTOR_BLOCK` frequencies."""
+    """:func:`factor_columns` computed: for each column m, the coherence of the lower triangle's pairs at
+    its N frequencies (:func:`_pair_coherence`, numpy), then the cross-spectra of eq. 37 and their
+    Cholesky factors in the compiled :func:`vfcc.hazards._kernels.cholesky_column_nb` (no (N, n, n)
+    stack; the same S as :func:`_pair_cross_spectra`, factored in a loop of its own instead of LAPACK's:
+    round-off only: H within 7e-14 of each column's peak, the field within ≈ 1e-15 of its peak)."""
+    from vfcc.hazards._kernels import cholesky_column_nb
+
     n = z.size
     i, l = np.tril_indices(n)
     w = dw * np.arange(n_freq)[None, :] + (np.arange(n)[:, None] + 1) * dw / n  # Ω_ml (n, N)
     root = np.sqrt(wind_speed_psd(site, z, w.ravel())).reshape(n, n_freq, n)
     hz = _frequencies(w.ravel()).reshape(n, n_freq)
     pairs = _PairGeometry.of(site, z, i, l)
-    s = np.zeros((min(FACTOR_BLOCK, n_freq), n, n))
     cols = []
     for m in range(n):
-        blocks = [slice(l0, min(l0 + FACTOR_BLOCK, n_freq)) for l0 in range(0, n_freq, FACTOR_BLOCK)]
+        coh = np.ascontiguousarray(_pair_coherence(site, pairs, hz[m]))
         col = np.empty((n_freq, n - m))
-        for jitter in (False, True):
-            try:
-                for b in blocks:
-                    sb = s[: b.stop - b.start]
-                    sb[:, i, l] = _pair_cross_spectra(site, pairs, root[m, b], hz[m, b], i, l)
-                    col[b] = np.linalg.cholesky(_jittered(sb) if jitter else sb)[:, m:, m]
-                break
-            except np.linalg.LinAlgError:
-                if jitter:
-                    raise
+        if not cholesky_column_nb(root[m], coh, m, False, col):
+            if not cholesky_column_nb(root[m], coh, m, True, col):
+                raise np.linalg.LinAlgError(f"wind cross-spectral matrices of column {m} are not positive definite")
         col.flags.writeable = False
         cols.append(col)
     return tuple(cols)
-
-
-def _jittered(s: FloatArray) -> FloatArray:
-    """s + 1e-12 × (mean diagonal) I per matrix of the stack s (k, n, n)."""
-    scale = np.einsum("kii->k", s) / s.shape[1]
-    jitter = 1e-12 * np.maximum(scale, np.finfo(float).tiny)
-    return np.asarray(s + jitter[:, None, None] * np.eye(s.shape[1]), dtype=np.float64)
 
 
 @dataclass(frozen=True, eq=False)
