@@ -77,3 +77,15 @@ def test_glibc_limit_respected() -> None:
     # glibc refuses an mmap threshold above HEAP_MAX_SIZE / 2 = 32 MiB on 64-bit (mallopt(3))
     assert 0 < _allocator.MMAP_THRESHOLD <= 32 * 2**20
     assert _allocator.TRIM_THRESHOLD >= _allocator.MMAP_THRESHOLD
+
+
+@glibc_only
+def test_study_pool_setting_only_where_the_command_line_did_not_tune() -> None:
+    code = ("import json, sys\nfrom vfcc import _allocator as a\n"
+            "first = a.tune_allocator() if sys.argv[1] == 'tuned' else None\n"
+            "print(json.dumps([first, a.release_large_arrays()]))")  # fmt: skip
+    clean = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_") and k != _allocator.SWITCH_ENV}
+    env = dict(clean, PYTHONPATH=str(SRC))
+    runs = {mode: json.loads(subprocess.run([sys.executable, "-c", code, mode], env=env, capture_output=True,
+                                            text=True, timeout=60, check=True).stdout) for mode in ("tuned", "library")}
+    assert runs == {"tuned": [True, False], "library": [None, True]}

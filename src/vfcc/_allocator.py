@@ -17,6 +17,10 @@ outside glibc, when ``VFCC_MALLOC_TUNING=0``, or when the user has set any glibc
 (``MALLOC_*_`` or ``glibc.malloc`` in ``GLIBC_TUNABLES``): the user's own settings win. The values are ASSUMED
 (chosen from ``vfcc reproduce``'s page faults, ``benchmarks/README.md``); peak memory stays far below the
 1-GB goal.
+
+A study run from the library (``run_study`` without the command line) keeps the older, leaner setting
+:func:`release_large_arrays` (:data:`POOL_MMAP_THRESHOLD`) while its thread pool runs; after
+:func:`tune_allocator` that call does nothing.
 """
 
 from __future__ import annotations
@@ -35,6 +39,12 @@ MMAP_THRESHOLD = 32 * 2**20
 TRIM_THRESHOLD = 2**30
 #: Extra memory [bytes] a heap grows by in one system call (ASSUMED; untouched pages cost no RAM).
 TOP_PAD = 256 * 2**20
+
+#: glibc's mmap threshold [bytes] a study's thread pool sets when the allocator was not tuned (ASSUMED 1 MiB):
+#: arrays above it are mapped and returned to the system when freed. glibc's default threshold grows up to
+#: 32 MiB after large frees, after which the tasks' large temporaries stay in the per-thread heaps
+#: (measured: ≈ 70 MB more resident after one 600-s wind run, ≈ 60 MB more peak); process-wide, it stays.
+POOL_MMAP_THRESHOLD = 1 << 20
 
 #: The switch: ``VFCC_MALLOC_TUNING=0`` leaves glibc's defaults.
 SWITCH_ENV = "VFCC_MALLOC_TUNING"
@@ -87,4 +97,25 @@ def tune_allocator() -> bool:
         return False  # glibc refused a value (mallopt returns 1 on success)
     for _, name, value in _SETTINGS:
         os.environ[name] = str(value)
+    global _tuned
+    _tuned = True
     return True
+
+
+#: True once :func:`tune_allocator` applied its settings in this process.
+_tuned = False
+
+
+def release_large_arrays() -> bool:
+    """:data:`POOL_MMAP_THRESHOLD` as glibc's mmap threshold, unless :func:`tune_allocator` ran or the user set
+    glibc malloc variables (a study's thread pool calls it: lower peak memory for library use).
+
+    Returns
+    -------
+    bool
+        True if the threshold was set.
+    """
+    if _tuned or _user_settings_present(os.environ):
+        return False
+    mallopt = _glibc_mallopt()
+    return mallopt is not None and mallopt(_M_MMAP_THRESHOLD, POOL_MMAP_THRESHOLD) == 1

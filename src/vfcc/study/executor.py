@@ -67,32 +67,16 @@ def _call(fn: Callable[[Any, ProgressCallback], Any], task: Any) -> Any:
     return fn(task, _QUEUE.put)
 
 
-#: glibc's ``M_MMAP_THRESHOLD`` set while a thread pool runs [bytes] (ASSUMED 1 MiB): arrays above it are
-#: mapped and returned to the system when freed. glibc's default threshold grows up to 32 MiB after large
-#: frees, after which the tasks' large temporaries stay in the per-thread heaps (measured: ≈ 70 MB more
-#: resident after one 600-s wind run, ≈ 60 MB more peak); the setting is process-wide and stays.
-MMAP_THRESHOLD = 1 << 20
-
-
-def _release_large_arrays() -> None:
-    """:data:`MMAP_THRESHOLD` as glibc's mmap threshold (nothing where the C library is not glibc)."""
-    import ctypes
-    import ctypes.util
-
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        libc.mallopt(-3, MMAP_THRESHOLD)  # M_MMAP_THRESHOLD (malloc.h)
-    except (OSError, AttributeError):
-        pass
-
-
 @contextmanager
 def _single_threaded_libraries() -> Iterator[None]:
     """BLAS/OpenMP pools of this process at one thread and ``VFCC_THREADS=1`` (unless set) meanwhile;
-    large arrays returned to the system when freed (:data:`MMAP_THRESHOLD`)."""
+    large arrays returned to the system when freed unless the command line tuned the allocator
+    (:func:`vfcc._allocator.release_large_arrays`)."""
     from threadpoolctl import threadpool_limits
 
-    _release_large_arrays()
+    from vfcc._allocator import release_large_arrays
+
+    release_large_arrays()
 
     added = "VFCC_THREADS" not in os.environ
     if added:
