@@ -71,6 +71,25 @@ def test_figures_drawn_beside_the_study_are_the_pixels_of_a_report_drawn_after_i
     assert captions[0] == captions[1] and len(captions[0]) == 4  # the report's order, whenever each was drawn
 
 
+def test_figures_are_the_same_pixels_and_no_warning_however_long_their_legends_take(
+    early: tuple[StudyResult, list[StudyResult], list[str], Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """matplotlib warns when a legend placed "best" by default took over 1 s to place (a loaded machine): an
+    error in this suite, drawn in this process. Each report figure gives its legends' location instead."""
+    import types
+
+    import matplotlib.legend
+    from PIL import Image
+
+    result, _, _, out = early
+    readings = iter(range(0, 10**7, 5))  # every clock reading 5 s after the one before
+    monkeypatch.setattr(matplotlib.legend, "time", types.SimpleNamespace(perf_counter=lambda: float(next(readings))))
+    write_report(result, tmp_path, figure_processes=0)  # every figure drawn in this process, warnings are errors
+    for name in sorted(p.name for p in (out / "figures").iterdir()):
+        with Image.open(out / "figures" / name) as a, Image.open(tmp_path / "figures" / name) as b:
+            assert np.array_equal(np.asarray(a), np.asarray(b)), name
+
+
 def test_figures_of_other_data_or_a_used_renderer_are_refused_before_any_work(
     early: tuple[StudyResult, list[StudyResult], list[str], Path], tmp_path: Path
 ) -> None:

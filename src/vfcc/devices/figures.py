@@ -114,6 +114,6 @@ def figure_2(
     ax_v.set_title("(b) force–velocity")
     for ax in (ax_x, ax_v):
         ax.grid(True, alpha=0.3)
-    ax_x.legend(fontsize="small")
+    ax_x.legend(fontsize="small", loc="best")  # (given: matplotlib warns when "best" by default takes > 1 s)
     fig.suptitle(f"LuGre VFCC under {amplitude * 1e3:g} mm, {frequency:g} Hz harmonic motion (ASSUMED parameters)")
     return fig

@@ -237,7 +237,7 @@ def warm_up(dpi: float) -> None:
     ax.set_title("b", fontsize=10)
     ax.annotate("c", (0.5, 0.5), fontsize=8, bbox={"boxstyle": "round,pad=0.2", "fc": "white"})
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="best")
     fig.suptitle("d")
     figure_bytes(fig, ("png",), dpi)
 
