@@ -214,6 +214,18 @@ def test_png_file_gives_back_the_pixels_dpi_and_text(channels: int) -> None:
         assert img.info["Software"] == "vfcc" and img.info["Title"] == "é" and round(img.info["dpi"][0]) == 300
 
 
+def test_png_file_of_the_rgb_of_rgba_pixels_and_bad_channels() -> None:
+    """``channels=3`` of RGBA pixels (an opaque canvas): PIL reads back their RGB; other counts are refused."""
+    from vfcc.errors import InvalidInputError
+
+    rgba = np.random.default_rng(2).integers(0, 256, (23, 31, 4), dtype=np.uint8)
+    with Image.open(io.BytesIO(png_file(rgba, 72.0, {}, channels=3))) as img:
+        assert img.mode == "RGB" and np.array_equal(np.asarray(img), rgba[..., :3])
+    for pixels, channels in ((rgba, 2), (rgba[..., :3], 4)):
+        with pytest.raises(InvalidInputError, match="channels"):
+            png_file(pixels, 72.0, {}, channels=channels)
+
+
 def test_pil_options_and_non_latin1_text_still_go_through_pil() -> None:
     fig = Figure(figsize=(1.0, 1.0))
     fig.add_subplot().plot([0, 1])

@@ -51,6 +51,11 @@ PNG_COMPRESS_LEVEL = 4
 #: row and keeps the smallest, which takes ≈ 2/3 of its encoding CPU): the same pixels, ≈ 3× less
 #: encoding CPU, files of the study's figures within ≈ 2 % (``benchmarks/README.md``, "Figures").
 PNG_ROW_FILTER = 2
+#: libdeflate level (the ``deflate`` package, 1–12) of the zlib stream of the PNGs :func:`png_file` writes
+#: (ASSUMED: 6, libdeflate's default): the same pixels, ≈ half the CPU of zlib at :data:`PNG_COMPRESS_LEVEL`
+#: and ≈ 4 % smaller files (the study's 7 figures: 0.65 → 0.36 s CPU, 2.05 → 1.96 MB; ``benchmarks/README.md``,
+#: "Figures"). :data:`PNG_COMPRESS_LEVEL` stays the zlib level of the PIL path (``pil_kwargs``, non-Latin-1 text).
+PNG_DEFLATE_LEVEL = 6
 
 
 class CachingRendererAgg(RendererAgg):
@@ -146,7 +151,7 @@ class OpaqueAggCanvas(FigureCanvasAgg):
         dpi = self.figure.dpi
         if not pil_kwargs and all(_latin1(k) and _latin1(v) for k, v in text.items()):  # the common case
             with cbook.open_file_cm(filename_or_obj, "wb") as file:
-                file.write(png_file(rgba[..., :3] if opaque else rgba, dpi, text))
+                file.write(png_file(rgba, dpi, text, channels=3 if opaque else 4))
             return
         from PIL import Image, PngImagePlugin
 
@@ -169,30 +174,43 @@ def _latin1(text: str) -> bool:
     return True
 
 
-def png_file(pixels: Any, dpi: float, text: dict[str, str]) -> bytes:
+def png_file(pixels: Any, dpi: float, text: dict[str, str], *, channels: int | None = None) -> bytes:
     """A PNG file of ``pixels`` (height × width × 3 RGB or 4 RGBA, uint8) at ``dpi`` with Latin-1 ``text``.
 
     Every row is filtered with :data:`PNG_ROW_FILTER` ("Up": the bytes minus those of the row above,
-    modulo 256; the first row is as is) and deflated in one zlib stream at :data:`PNG_COMPRESS_LEVEL`;
-    chunks IHDR, pHYs (``dpi`` as pixels per metre, rounded as PIL does), tEXt, IDAT, IEND (PNG
-    specification, 2nd edition, §§ 5, 9, 11). Any PNG reader gives back ``pixels`` exactly.
+    modulo 256; the first row is as is) and deflated in one zlib stream by libdeflate at
+    :data:`PNG_DEFLATE_LEVEL`; chunks IHDR, pHYs (``dpi`` as pixels per metre, rounded as PIL does), tEXt,
+    IDAT, IEND (PNG specification, 2nd edition, §§ 5, 9, 11). Any PNG reader gives back the pixels exactly.
+    ``channels``: write only the first 3 (RGB) or 4 (RGBA) channels of ``pixels`` (default: all of them),
+    e.g. the RGB of an opaque RGBA canvas (its rows are differenced whole, which is cheaper than a
+    strided RGB view's).
     """
     import struct
     import zlib
 
+    import deflate
     import numpy as np
 
-    height, width, channels = pixels.shape
+    height, width = pixels.shape[:2]
+    channels = pixels.shape[2] if channels is None else channels
+    if channels not in (3, 4) or channels > pixels.shape[2]:
+        raise InvalidInputError("channels", channels, f"3 (RGB) or 4 (RGBA), at most the {pixels.shape[2]} of pixels")
     rows = np.empty((height, width * channels + 1), np.uint8)
     rows[:, 0] = PNG_ROW_FILTER
     filtered = rows[:, 1:].reshape(height, width, channels)  # (a view of the rows after their filter byte)
-    filtered[0] = pixels[0]
-    np.subtract(pixels[1:], pixels[:-1], out=filtered[1:])  # uint8: modulo 256
+    if channels == pixels.shape[2]:
+        filtered[0] = pixels[0]
+        np.subtract(pixels[1:], pixels[:-1], out=filtered[1:])  # uint8: modulo 256
+    else:  # byte-wise differences: those of the kept channels are the same, taken from every channel
+        up = np.empty_like(pixels)
+        up[0] = pixels[0]
+        np.subtract(pixels[1:], pixels[:-1], out=up[1:])
+        filtered[...] = up[..., :channels]
 
     def chunk(kind: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
-    data = zlib.compress(rows.data, PNG_COMPRESS_LEVEL)
+    data = bytes(deflate.zlib_compress(rows.data, PNG_DEFLATE_LEVEL))
     per_metre = int(dpi / 0.0254 + 0.5)
     header = struct.pack(">IIBBBBB", width, height, 8, 2 if channels == 3 else 6, 0, 0, 0)  # 8 bit, RGB/RGBA
     return b"".join([b"\x89PNG\r\n\x1a\n", chunk(b"IHDR", header),
