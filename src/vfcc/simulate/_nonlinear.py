@@ -75,7 +75,7 @@ from . import _kernels
 from .discretize import DiscreteModel, discretize, foh_zoh_matrices
 from .loads import Excitation
 from .modal import ModalForm, modal_form
-from .response import batch_loads, response_dataset
+from .response import batch_loads, loads_response_dataset, response_dataset
 
 _P = TypeVar("_P", bound=Hashable)
 
@@ -571,10 +571,13 @@ def _exogenous_map(
 ) -> tuple[FloatArray, FloatArray]:
     """Active inputs u (B, nt, m) and the map e (3n, m) with f_ext = e u = −M E_g a_g + E_w p_w + E_b p_b.
 
-    ``columns``: the input columns that are not zero throughout, when known (else found by a scan).
+    ``columns``: the input columns that are not zero throughout, when known (else found by a scan);
+    ``inputs`` (B, nt, 1 + 3n), or (B, nt, m) holding only those m columns.
     """
     e_exo = np.hstack([-(model.M @ model.E_g)[:, None], model.E_w, model.E_b])
     active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1))) if columns is None else columns
+    if columns is not None and inputs.shape[2] == active.size:  # already the compact loads
+        return np.ascontiguousarray(inputs), np.ascontiguousarray(e_exo[:, active])
     return np.ascontiguousarray(inputs[:, :, active]), np.ascontiguousarray(e_exo[:, active])
 
 
@@ -588,7 +591,8 @@ def energy_histories(
 ) -> dict[str, FloatArray]:
     """Cumulative energy terms (B, nt) and per-node device work (B, nt, 2n) [J] (compiled).
 
-    ``columns``: the input columns that are not zero throughout, when known (else found by a scan).
+    ``columns``: the input columns that are not zero throughout, when known (else found by a scan);
+    with them ``inputs`` may be the full u (B, nt, 1 + 3n) or only those columns (B, nt, m).
     """
     n_rec, nt, _ = states.shape
     out = {name: np.empty((n_rec, nt)) for name in ("kinetic", "strain", "viscous", "input")}
@@ -743,7 +747,10 @@ def _device_dataset(
     numpy_twin: bool = False,
 ) -> xr.Dataset:
     """The response Dataset of a nonlinear run (or of one time chunk of it: times from 0) with the device
-    variables and, with ``energy``, the energy histories; a run that diverged is a SimulationError."""
+    variables and, with ``energy``, the energy histories; a run that diverged is a SimulationError.
+
+    ``inputs``: the compact loads ``run.loads`` (B, nt, m) of the compiled loop, or the full inputs
+    (B, nt, 1 + 3n) of the numpy twin (``numpy_twin``)."""
     states, forces, commands, indents = out
     dt = run.dt
     node_dims = ("record", "time", "node")
@@ -759,12 +766,14 @@ def _device_dataset(
             energies = energy_histories(model, states, inputs, forces, dt, run.columns)
         new_vars["dissipated_energy"] = (node_dims, energies.pop("dissipated_energy"))
         new_vars.update({name: (("record", "time"), values) for name, values in energies.items()})
+    sources = [exc.source for exc in batch]
     try:  # the response pass also checks that every state is finite
-        ds = response_dataset(
-            model, model.state_space(), states, inputs, dt,
-            names=run.names, sources=[exc.source for exc in batch], device_forces=forces, variables=new_vars,
-            columns=run.columns,
-        )  # fmt: skip
+        if numpy_twin:
+            ds = response_dataset(model, model.state_space(), states, inputs, dt, names=run.names, sources=sources,
+                                  device_forces=forces, variables=new_vars, columns=run.columns)  # fmt: skip
+        else:
+            ds = loads_response_dataset(model, model.state_space(), states, inputs, run.columns, dt, names=run.names,
+                                        sources=sources, device_forces=forces, variables=new_vars)  # fmt: skip
     except SimulationError:
         raise diverged(model, devices, dt) from None
     return _label(ds, devices, run.controller)
@@ -802,7 +811,7 @@ def simulate_with_devices(
     run = _prepare(model, batch, devices, controller, duration, initial_state)
     state_space = model.state_space()
     discrete = discretize(state_space, run.dt, active_inputs=run.active, include_devices=True)
-    inputs = run.inputs()
+    inputs = run.inputs() if method == "numpy" else run.loads  # the compiled path never builds the full u
     if method == "numpy":
         out = simulate_devices_numpy(model, discrete, inputs, run.x0, devices, run.controller)
     else:

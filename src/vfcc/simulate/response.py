@@ -442,7 +442,7 @@ def modal_response_dataset(
     Non-finite histories raise :class:`~vfcc.errors.SimulationError`.
     """
     n, n3 = model.n, model.n_dof
-    n_rec, nt = run.shape
+    n_rec = run.shape[0]
     select = np.zeros((n, 6 * n))
     select[np.arange(n), np.arange(n)] = 1.0
     x_s, totals, drift = run.outputs(select, range(n_rec), model.building.story_heights)
@@ -463,9 +463,7 @@ def modal_response_dataset(
     )
     histories: dict[str, Any] = {"floor_displacement": x_s, "drift_ratio": drift}
     histories.update({name: _lazy(ModalHistory(later, name)) for name in later.maps})
-    where = np.flatnonzero(columns == 0)
-    a_g = loads[:, :, where[0]] if where.size else np.zeros((n_rec, nt))
-    return _assemble(model, histories, a_g, dt, names, sources)
+    return _assemble(model, histories, _ground_acceleration(loads, columns), dt, names, sources)
 
 
 def modal_kept_dataset(
@@ -493,7 +491,6 @@ def modal_kept_dataset(
     load columns ``columns``; non-finite histories raise :class:`~vfcc.errors.SimulationError`.
     """
     n, n3 = model.n, model.n_dof
-    n_rec = run.shape[0]
     eye = np.eye(6 * n)
     maps = output_maps(model, state_space)
     d_acc, acting = _acting_loads(maps, columns)
@@ -511,8 +508,7 @@ def modal_kept_dataset(
     histories.update({name: out.other[:, :, lo:hi] for name, (lo, hi) in bounds.items()})
     peak_of = {"drift_ratio": out.drift_peak}
     peak_of.update({name: out.other_peak[:, lo:hi] for name, (lo, hi) in bounds.items() if hi <= every})
-    where = np.flatnonzero(columns == 0)
-    a_g = loads[:, ::keep, where[0]] if where.size else np.zeros((n_rec, out.floor.shape[1]))
+    a_g = _ground_acceleration(loads, columns, keep)
     variables = {peak_name(name): (("record", dim), peak_of[name]) for name, dim in peaks.items() if name in peak_of}
     ds = _assemble(model, histories, a_g, dt, names, sources, variables, keep=keep)
     return _label_kept(ds, keep, dt)
@@ -560,14 +556,68 @@ def response_dataset(
     not zero throughout (default: found by a scan). The floor accelerations come from one compiled pass
     with the sparse :class:`OutputMaps`, which also checks that every state is finite. ``keep``: the
     samples are every ``keep``-th step of ``dt`` [s] (the time coordinate 0, keep dt, 2 keep dt, …).
+    :func:`loads_response_dataset` is the same from the compact loads.
     """
-    n, n3 = model.n, model.n_dof
     maps = output_maps(model, state_space)
     if columns is None:
         columns = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))  # loads that are zero cost nothing
     d_acc, acting = _acting_loads(maps, columns)
     u = np.ascontiguousarray(inputs[:, :, columns[acting]])
-    accel, drift = _floor_pass(model, maps, states, u, d_acc[:, acting], device_forces)
+    return _states_dataset(model, maps, states, (u, d_acc[:, acting]), inputs[:, :, 0], dt, (names, sources),
+                           device_forces, variables, keep)  # fmt: skip
+
+
+def loads_response_dataset(
+    model: StructureModel,
+    state_space: StateSpace,
+    states: FloatArray,
+    loads: FloatArray,
+    columns: np.ndarray,
+    dt: float,
+    *,
+    names: Sequence[str],
+    sources: Sequence[str],
+    device_forces: FloatArray | None = None,
+    variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None = None,
+    keep: int = 1,
+) -> xr.Dataset:
+    """:func:`response_dataset` from the compact ``loads`` (B, nt, m): the samples of the load ``columns``
+    (m increasing indices into u = [a_g, p_w, p_b], as :func:`batch_loads` gives them), without the
+    full-width inputs (for a batch of 64 sac20 records of 60 s at 5 ms those are 375 MB of mostly zeros)."""
+    maps = output_maps(model, state_space)
+    d_acc, acting = _acting_loads(maps, columns)
+    u = _load_columns(loads, acting)
+    a_g = _ground_acceleration(loads, columns)
+    return _states_dataset(model, maps, states, (u, d_acc[:, acting]), a_g, dt, (names, sources),
+                           device_forces, variables, keep)  # fmt: skip
+
+
+def _ground_acceleration(loads: FloatArray, columns: np.ndarray, every: int = 1) -> FloatArray:
+    """a_g (B, ·) [m/s²] at every ``every``-th sample of the compact ``loads`` (B, nt, m) of ``columns``
+    (zeros when no ground motion acts)."""
+    where = np.flatnonzero(columns == 0)
+    if where.size:
+        return loads[:, ::every, where[0]]
+    return np.zeros((loads.shape[0], -(-loads.shape[1] // every)))
+
+
+def _states_dataset(
+    model: StructureModel,
+    maps: OutputMaps,
+    states: FloatArray,
+    acting: tuple[FloatArray, FloatArray],
+    a_g: FloatArray,
+    dt: float,
+    labels: tuple[Sequence[str], Sequence[str]],
+    device_forces: FloatArray | None,
+    variables: Mapping[str, tuple[tuple[str, ...], FloatArray]] | None,
+    keep: int,
+) -> xr.Dataset:
+    """The response Dataset of state histories (B, nt, 6n) under the ``acting`` loads (their samples
+    (B, nt, m') and map on the floor accelerations (n, m')) and the ground acceleration ``a_g`` (B, nt),
+    with the records' ``labels`` (names, sources)."""
+    n, n3 = model.n, model.n_dof
+    accel, drift = _floor_pass(model, maps, states, acting[0], acting[1], device_forces)
     histories = {
         "floor_displacement": states[:, :, :n],
         "drift_ratio": drift,
@@ -575,7 +625,7 @@ def response_dataset(
         "cladding_displacement": states[:, :, n:n3],
         "cladding_velocity": states[:, :, n3 + n :],
     }
-    return _assemble(model, histories, inputs[:, :, 0], dt, names, sources, variables, keep=keep)
+    return _assemble(model, histories, a_g, dt, labels[0], labels[1], variables, keep=keep)
 
 
 _HISTORY_DIMS = {
