@@ -2,7 +2,7 @@
 
 Run on demand (not a test)::
 
-    python benchmarks/bench_batch.py [--records DIR] [--batch 64] [--repeat 2]
+    python benchmarks/bench_batch.py [--records DIR] [--batch 64] [--repeat 2] [--reference-src OLD/src]
 
 The batch: the paper's sac20 LQR case under CHY093-N (60 s at dt = 5 ms; a seeded synthetic record when
 the records folder is absent) at ``batch`` scale factors from 0.5 to 2.0. The compiled loop releases
@@ -14,14 +14,20 @@ records per group in a batch of 64, ``lockstep_group``). Timed in the same run, 
 reference for what the groups gain), the loop on 1 thread with groups of 4, 8 and 16 (the choice of
 ``lockstep_group``), and the whole ``simulate`` call on 2 threads (goal ≤ 30 ms per simulation), with
 every step kept, with ``keep_every=4`` (histories at 20 ms, peaks over every step) and with the response
-pass (accelerations, drifts) on one thread instead of shared among the threads. On a shared
-machine the load average is recorded before and after. Writes ``results/bench_batch.json``.
+pass (accelerations, drifts) on one thread instead of shared among the threads. With
+``--reference-src`` the loop on 2 threads and the whole ``simulate`` (every step, ``keep_every=4``) are
+timed for that checkout and for this tree in fresh processes on the same inputs, their rounds
+interleaved (reference / this tree, wall and CPU of the process). On a shared machine the load average
+is recorded before and after. Writes ``results/bench_batch.json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
+import tempfile
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
@@ -42,12 +48,80 @@ from vfcc.simulate._nonlinear import simulate_devices_compiled
 DT, DURATION = 0.005, 60.0
 GROUPS = (4, 8, 16)
 
+#: One round of a checkout, run by ``python -c`` with its src/ first on the path: argv = ground motion (.npy),
+#: dt, batch size; prints {label: [wall s, CPU s of the process]} for the loop on 2 threads and the whole
+#: ``simulate`` (2 threads, energy=False) with every step and with keep_every=4, after a short warm-up.
+_ROUND = """
+import json, os, resource, sys, time
+os.environ["VFCC_THREADS"] = "2"
+import numpy as np
+from vfcc.control.cases import paper_case
+from vfcc.simulate import Excitation, discretize, simulate
+from vfcc.simulate._nonlinear import simulate_devices_compiled
+ag, dt, batch = np.load(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
+scales = np.linspace(0.5, 2.0, batch)
+s = paper_case("sac20", "lqr")
+n = s.model.n
+inputs = np.zeros((batch, ag.size, 1 + 3 * n))
+inputs[:, :, 0] = scales[:, None] * ag
+active = np.zeros(inputs.shape[2], dtype=bool)
+active[0] = True
+disc = discretize(s.model.state_space(), dt, active_inputs=active, include_devices=True)
+x0 = np.zeros((batch, 6 * n))
+exc = [Excitation(dt=dt, ground_acceleration=f * ag, name=f"x{f:.3f}") for f in scales]
+simulate_devices_compiled(s.model, disc, inputs[:2, :200], x0[:2], s.devices, s.controller, threads=2)
+for keep in (1, 4):
+    simulate(s.model, exc[:2], devices=s.devices, controller=s.controller, energy=False, duration=1.0, keep_every=keep)
+def cpu():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+out = {}
+def timed(label, fn):
+    t0, c0 = time.perf_counter(), cpu()
+    fn()
+    out[label] = [time.perf_counter() - t0, cpu() - c0]
+loop = (s.model, disc, inputs, x0, s.devices, s.controller)
+timed("loop 2 threads", lambda: simulate_devices_compiled(*loop, threads=2))
+for keep in (1, 4):
+    timed(f"simulate keep_every={keep}", lambda: simulate(s.model, exc, devices=s.devices, controller=s.controller,
+                                                         energy=False, keep_every=keep))
+print(json.dumps(out))
+"""
+
+
+def checkout_round(src: Path, ag: np.ndarray, batch: int) -> dict[str, list[float]]:
+    """{label: [wall s, CPU s]} of one :data:`_ROUND` of the checkout ``src`` (a fresh process)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "ag.npy"
+        np.save(path, ag)
+        env = {**os.environ, "PYTHONPATH": str(src)}
+        done = subprocess.run([sys.executable, "-c", _ROUND, str(path), str(DT), str(batch)],
+                              capture_output=True, text=True, env=env, check=True)  # fmt: skip
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def compare_checkouts(record: Record, reference: Path, ag: np.ndarray, batch: int, repeat: int) -> None:
+    """Rounds of the reference checkout and of this tree, interleaved; records each time and the ratios."""
+    here = Path(__file__).resolve().parents[1] / "src"
+    for _ in range(repeat):
+        for tree, src in (("reference", reference), ("this tree", here)):
+            for label, (wall, cpu) in checkout_round(src, ag, batch).items():
+                record.time(f"{tree}: {label} (wall)", wall)
+                record.time(f"{tree}: {label} (cpu)", cpu)
+    for label in ("loop 2 threads", "simulate keep_every=1", "simulate keep_every=4"):
+        for kind in ("wall", "cpu"):
+            ref, new = record.best(f"reference: {label} ({kind})"), record.best(f"this tree: {label} ({kind})")
+            record.ratio(f"{label} ({kind}): reference / this tree", ref / new)
+            print(f"{label:22s} {kind:4s}: reference {1e3 * ref / batch:6.1f} ms per simulation, "
+                  f"this tree {1e3 * new / batch:6.1f} ms ({ref / new:.2f}x)")
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--records", type=Path, default=DEFAULT_RECORDS)
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--reference-src", type=Path, default=None, help="src/ of the code to compare with")
     args = parser.parse_args()
 
     ag, label = ground_motion(args.records if args.records.exists() else None, DT, DURATION)
@@ -56,6 +130,9 @@ def main() -> None:
     model = setup.model
     record = Record("bench_batch", f"{args.batch} sac20 LQR runs of 60 s at 5 ms in one call: 1 vs 2 threads")
     record.result("record", f"{label} x {scales[0]:g} … {scales[-1]:g} ({args.batch} scale factors)")
+    record.result("reference src", None if args.reference_src is None else str(args.reference_src))
+    if args.reference_src is not None:
+        compare_checkouts(record, args.reference_src, ag, args.batch, args.repeat)
     inputs = np.zeros((args.batch, ag.size, 1 + 3 * model.n))
     inputs[:, :, 0] = scales[:, None] * ag
     active = np.zeros(inputs.shape[2], dtype=bool)
