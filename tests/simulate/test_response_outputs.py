@@ -55,3 +55,57 @@ def test_a_changed_model_gets_its_own_maps() -> None:
     changed = simulate(other, exc).floor_acceleration.values
     np.testing.assert_allclose(changed, again, rtol=0, atol=1e-9 * np.abs(again).max())
     assert np.abs(changed - first).max() > 1e-6 * np.abs(first).max()
+
+
+@pytest.mark.parametrize(("building", "case"), [("sac9", "on"), ("sac20", "lqr")])
+def test_step_peaks_equal_the_peaks_of_the_histories(building: str, case: str) -> None:
+    """The one-pass peaks of a nonlinear run equal max |·| over every step of its histories computed
+    densely with numpy from the states (x' = A X + B u + B_f F for the floor accelerations), and are bit for
+    bit those of the separate floor pass; sac9 with a small gap hits the bumpers."""
+    from vfcc.control.cases import paper_case
+    from vfcc.errors import SimulationError
+    from vfcc.metrics import _abs_peaks
+    from vfcc.simulate import discretize
+    from vfcc.simulate._nonlinear import simulate_devices_compiled
+    from vfcc.simulate.response import batch_loads, floor_histories, step_peaks
+
+    setup = paper_case(building, case, gap=0.02) if building == "sac9" else paper_case(building, case)
+    model, ss = setup.model, setup.model.state_space()
+    n, n3 = model.n, model.n_dof
+    excs = [_loads(model, seed) for seed in (4, 5)]
+    scale = 4.0 if building == "sac9" else 1.0
+    excs = [Excitation(dt=e.dt, ground_acceleration=scale * e.ground_acceleration, floor_loads=scale * e.floor_loads,
+                       name=e.name) for e in excs]  # fmt: skip
+    dt, columns, loads = batch_loads(model, excs, None)
+    active = np.zeros(1 + 3 * n, dtype=bool)
+    active[columns] = True
+    disc = discretize(ss, dt, active_inputs=active, include_devices=True)
+    out = simulate_devices_compiled(model, disc, loads, np.zeros((2, 6 * n)), setup.devices, setup.controller,
+                                    columns=columns)  # fmt: skip
+    states, forces, commands, indents = out
+    got = step_peaks(model, ss, states, loads, columns, (forces, commands, indents))
+    u = np.zeros((*loads.shape[:2], 1 + 3 * n))
+    u[:, :, columns] = loads
+    rate = states @ ss.A.T + u @ np.hstack([ss.B_g, ss.B_w, ss.B_b]).T + forces @ ss.B_f.T
+    x_s = states[:, :, :n]
+    below = np.concatenate([np.zeros_like(x_s[:, :, :1]), x_s[:, :, :-1]], axis=2)
+    want = {
+        "floor_acceleration": rate[:, :, n3 : n3 + n] + u[:, :, :1],  # absolute: relative + a_g
+        "drift_ratio": (x_s - below) / np.asarray(model.building.story_heights),
+        "cladding_displacement": states[:, :, n:n3],
+        "device_force": forces,
+        "command": commands,
+        "bumper_indentation": indents,
+    }
+    if building == "sac9":
+        assert float(np.abs(indents).max()) > 0.0  # in contact
+    for name, values in want.items():
+        ref = np.abs(values).max(axis=1)
+        np.testing.assert_allclose(got[name], ref, rtol=1e-12, atol=1e-12 * float(ref.max()))
+    accel, drift = floor_histories(model, ss, states, loads, columns, forces)
+    np.testing.assert_array_equal(got["floor_acceleration"], _abs_peaks(accel))
+    np.testing.assert_array_equal(got["drift_ratio"], _abs_peaks(drift))
+    bad = states.copy()
+    bad[1, 7, 3] = np.nan
+    with pytest.raises(SimulationError, match="non-finite"):
+        step_peaks(model, ss, bad, loads, columns, (forces, commands, indents))

@@ -236,6 +236,35 @@ def _add_entries(
             acc[i, ll] += w * block[c, ll]
 
 
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _floor_block(
+    states: FloatArray,
+    maps: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], ...],
+    forces: FloatArray,
+    loads: FloatArray,
+    b: int,
+    t0: int,
+    nb: int,
+    work: tuple[FloatArray, FloatArray, FloatArray],
+    acc: FloatArray,
+) -> float:  # pragma: no cover - compiled
+    """acc[:, l] = C X + E F + D u at the nb steps t0 + l of record b (``maps`` = the entries of C, E, D;
+    ``work`` = three transposed-block buffers): the one implementation of the floor accelerations of
+    :func:`_floor_accelerations` and :func:`_step_peaks`. Returns the sum of the block's states."""
+    state_map, force_map, load_map = maps
+    xt, ft, ut = work
+    acc[:, :nb] = 0.0
+    total = _transposed_block(states, b, t0, nb, xt)
+    _add_entries(xt, state_map, nb, acc)
+    if force_map[2].shape[0] > 0:
+        _transposed_block(forces, b, t0, nb, ft)
+        _add_entries(ft, force_map, nb, acc)
+    if load_map[2].shape[0] > 0:
+        _transposed_block(loads, b, t0, nb, ut)
+        _add_entries(ut, load_map, nb, acc)
+    return total
+
+
 @njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
 def _floor_accelerations(
     states: FloatArray,
@@ -253,33 +282,74 @@ def _floor_accelerations(
 
     The maps are the nonzero entries (row, column, value) of the :class:`OutputMaps` matrices. Each block
     of :data:`ACCEL_BLOCK` steps of the histories is transposed once, then each entry updates the block's
-    steps at once (contiguous, independent sums: vectorised); the drifts come from
+    steps at once (contiguous, independent sums: vectorised; :func:`_floor_block`); the drifts come from
     :func:`vfcc.simulate.modal.drift_rows` on the same block of states.
     Returns the sum of all states (non-finite when any state is), taken in the same pass.
     """
     blk = ACCEL_BLOCK
     n = accel.shape[2]
     acc = np.empty((n, blk))
-    xt = np.empty((states.shape[2], blk))
-    ft = np.empty((forces.shape[2], blk))
-    ut = np.empty((loads.shape[2], blk))
+    work = (np.empty((states.shape[2], blk)), np.empty((forces.shape[2], blk)), np.empty((loads.shape[2], blk)))
+    maps = (state_map, force_map, load_map)
     total = 0.0
     for b in range(states.shape[0]):
         for t0 in range(0, states.shape[1], blk):
             nb = min(blk, states.shape[1] - t0)
-            acc[:, :nb] = 0.0
-            total += _transposed_block(states, b, t0, nb, xt)
-            _add_entries(xt, state_map, nb, acc)
-            if force_map[2].shape[0] > 0:
-                _transposed_block(forces, b, t0, nb, ft)
-                _add_entries(ft, force_map, nb, acc)
-            if load_map[2].shape[0] > 0:
-                _transposed_block(loads, b, t0, nb, ut)
-                _add_entries(ut, load_map, nb, acc)
+            total += _floor_block(states, maps, forces, loads, b, t0, nb, work, acc)
             for ll in range(nb):
                 for i in range(n):
                     accel[b, t0 + ll, i] = acc[i, ll]
             drift_rows(states[b], heights, t0, t0 + nb, drift[b])
+    return total
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _abs_max_into(value: float, peaks: FloatArray, j: int) -> None:  # pragma: no cover - compiled
+    """peaks[j] = max(peaks[j], |value|), a NaN propagating (the rule of :func:`vfcc.metrics._abs_peaks`)."""
+    a = abs(value)
+    if a > peaks[j] or a != a:
+        peaks[j] = a
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+def _step_peaks(
+    states: FloatArray,
+    maps: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], ...],
+    forces: FloatArray,
+    loads: FloatArray,
+    heights: FloatArray,
+    node_histories: tuple[FloatArray, FloatArray],
+    n_floors: int,
+    peaks: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+) -> float:  # pragma: no cover - compiled
+    """Max over every step of |history| per record and column, in one pass over the steps: the floor
+    accelerations and drift ratios of :func:`_floor_accelerations` (same blocks, same arithmetic), the
+    cladding displacements X[..., n:3n], the forces and the two ``node_histories`` (commands,
+    indentations) (B, nt, 2n), into ``peaks`` = (accel, drift (B, n), cladding, force, command,
+    indentation (B, 2n)), which start at 0. No history is written. Returns the sum of all states."""
+    blk = ACCEL_BLOCK
+    n = n_floors
+    acc = np.empty((n, blk))
+    work = (np.empty((states.shape[2], blk)), np.empty((forces.shape[2], blk)), np.empty((loads.shape[2], blk)))
+    drift = np.empty((blk, n))
+    p_acc, p_drift, p_clad, p_force, p_cmd, p_ind = peaks
+    commands, indents = node_histories
+    total = 0.0
+    for b in range(states.shape[0]):
+        for t0 in range(0, states.shape[1], blk):
+            nb = min(blk, states.shape[1] - t0)
+            total += _floor_block(states, maps, forces, loads, b, t0, nb, work, acc)
+            drift_rows(states[b, t0 : t0 + nb], heights, 0, nb, drift)
+            for ll in range(nb):
+                for i in range(n):
+                    _abs_max_into(acc[i, ll], p_acc[b], i)
+                    _abs_max_into(drift[ll, i], p_drift[b], i)
+                x = states[b, t0 + ll]
+                for j in range(p_clad.shape[1]):
+                    _abs_max_into(x[n + j], p_clad[b], j)
+                    _abs_max_into(forces[b, t0 + ll, j], p_force[b], j)
+                    _abs_max_into(commands[b, t0 + ll, j], p_cmd[b], j)
+                    _abs_max_into(indents[b, t0 + ll, j], p_ind[b], j)
     return total
 
 
@@ -385,23 +455,75 @@ def _floor_pass(
     with their map (n, m'), the records shared among the loop's threads; checks that every state is finite."""
     n = model.n
     n_rec, nt, _ = states.shape
-    forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
-    force_map = maps.accel_forces if device_forces is not None else np.zeros((n, 0))
-    accel, drift = np.empty((n_rec, nt, n)), np.empty((n_rec, nt, n))
-    x, f = np.ascontiguousarray(states), np.ascontiguousarray(forces)
+    x, f, entries = _pass_arrays(maps, states, load_map, device_forces)
     heights = np.ascontiguousarray(model.building.story_heights, dtype=float)
-    x_map, f_map, u_map = _entries(maps.accel), _entries(force_map), _entries(load_map)
+    accel, drift = np.empty((n_rec, nt, n)), np.empty((n_rec, nt, n))
     totals = np.zeros(n_rec)
 
     def records(b0: int, b1: int) -> None:  # the records are independent: shared among the loop's threads
-        totals[b0] = _floor_accelerations(
-            x[b0:b1], x_map, f[b0:b1], f_map, u[b0:b1], u_map, heights, accel[b0:b1], drift[b0:b1]
-        )
+        totals[b0] = _floor_accelerations(x[b0:b1], entries[0], f[b0:b1], entries[1], u[b0:b1], entries[2],
+                                          heights, accel[b0:b1], drift[b0:b1])  # fmt: skip
 
     run_parallel(records, n_rec)
+    _check_finite(totals)
+    return accel, drift
+
+
+def _pass_arrays(
+    maps: OutputMaps, states: FloatArray, load_map: FloatArray, device_forces: FloatArray | None
+) -> tuple[FloatArray, FloatArray, tuple[tuple[np.ndarray, np.ndarray, np.ndarray], ...]]:
+    """The contiguous states and forces ((B, nt, 0) without devices) of a pass over the steps, and the
+    entries of its maps (C, E, D)."""
+    n_rec, nt, _ = states.shape
+    forces = np.zeros((n_rec, nt, 0)) if device_forces is None else device_forces
+    force_map = maps.accel_forces if device_forces is not None else np.zeros((maps.accel.shape[0], 0))
+    entries = (_entries(maps.accel), _entries(force_map), _entries(load_map))
+    return np.ascontiguousarray(states), np.ascontiguousarray(forces), entries
+
+
+def _check_finite(totals: FloatArray) -> None:
+    """A :class:`~vfcc.errors.SimulationError` unless the states' sums are finite."""
     if not np.isfinite(float(totals.sum())):  # NaN and ±inf propagate through the sum
         raise SimulationError("the simulation produced non-finite states; check dt and the model inputs")
-    return accel, drift
+
+
+def step_peaks(
+    model: StructureModel,
+    state_space: StateSpace,
+    states: FloatArray,
+    loads: FloatArray,
+    columns: np.ndarray,
+    device_histories: tuple[FloatArray, FloatArray, FloatArray],
+) -> dict[str, FloatArray]:
+    """Max over every step of |history| (record, column) of a nonlinear run's states (B, nt, 6n) under the
+    compact ``loads`` (B, nt, m: the input ``columns`` of u = [a_g, p_w, p_b]) and its
+    ``device_histories`` (forces [N], commands [N], bumper indentations [m], each (B, nt, 2n)), by
+    Dataset variable name: ``floor_acceleration`` [m/s²] and ``drift_ratio`` [-] (B, n),
+    ``cladding_displacement`` [m], ``device_force``, ``command``, ``bumper_indentation`` (B, 2n).
+
+    Equal to the peaks of :func:`floor_histories` and the device histories (the same arithmetic), from
+    one compiled pass that writes no history (records on the loop's threads). A non-finite state is a
+    :class:`~vfcc.errors.SimulationError`."""
+    maps = output_maps(model, state_space)
+    d_acc, acting = _acting_loads(maps, np.asarray(columns, dtype=np.int64))
+    u = _load_columns(loads, acting)
+    forces, commands, indents = (np.ascontiguousarray(h) for h in device_histories)
+    x, f, entries = _pass_arrays(maps, states, d_acc[:, acting], forces)
+    heights = np.ascontiguousarray(model.building.story_heights, dtype=float)
+    n_rec, n, nc = states.shape[0], model.n, forces.shape[2]
+    names = ("floor_acceleration", "drift_ratio", "cladding_displacement", "device_force", "command",
+             "bumper_indentation")  # fmt: skip
+    peaks = {name: np.zeros((n_rec, n if i < 2 else nc)) for i, name in enumerate(names)}
+    totals = np.zeros(n_rec)
+
+    def records(b0: int, b1: int) -> None:
+        p_acc, p_drift, p_clad, p_force, p_cmd, p_ind = (peaks[name][b0:b1] for name in names)
+        totals[b0] = _step_peaks(x[b0:b1], entries, f[b0:b1], u[b0:b1], heights, (commands[b0:b1], indents[b0:b1]),
+                                 n, (p_acc, p_drift, p_clad, p_force, p_cmd, p_ind))  # fmt: skip
+
+    run_parallel(records, n_rec)
+    _check_finite(totals)
+    return peaks
 
 
 def _lazy(array: BackendArray) -> indexing.MemoryCachedArray:
