@@ -42,6 +42,18 @@ def early(tmp_path_factory: pytest.TempPathFactory) -> tuple[StudyResult, list[S
     return result, partials, submitted, out
 
 
+def _difference(a: object, b: object, name: str) -> str:
+    """Where images ``a`` and ``b`` (PIL) differ: sizes, or the count and bounding box of differing pixels, and
+    both files (for an intermittent mismatch: pytest keeps the folders of its last runs)."""
+    pa, pb = np.asarray(a), np.asarray(b)
+    files = f"{getattr(a, 'filename', '?')} vs {getattr(b, 'filename', '?')}"
+    if pa.shape != pb.shape:
+        return f"{name}: sizes {pa.shape} vs {pb.shape}; {files}"
+    rows, cols = np.nonzero((pa != pb).reshape(pa.shape[0], pa.shape[1], -1).any(axis=-1))
+    return (f"{name}: {rows.size} pixels differ, rows {rows.min()}–{rows.max()}, columns {cols.min()}–{cols.max()} "
+            f"of {pa.shape[:2]}; {files}")
+
+
 def test_partial_results_hold_the_final_objects_and_no_runs(early: tuple[StudyResult, list[StudyResult],
                                                                          list[str], Path]) -> None:  # fmt: skip
     result, partials, _, _ = early
@@ -65,7 +77,7 @@ def test_figures_drawn_beside_the_study_are_the_pixels_of_a_report_drawn_after_i
     assert names == sorted(p.name for p in (out / "figures").iterdir()) and len(names) == 4
     for name in names:
         with Image.open(out / "figures" / name) as a, Image.open(tmp_path / "figures" / name) as b:
-            assert a.size == b.size and np.array_equal(np.asarray(a), np.asarray(b)), name
+            assert a.size == b.size and np.array_equal(np.asarray(a), np.asarray(b)), _difference(a, b, name)
     captions = [re.findall("<figcaption>(.*?)</figcaption>", (folder / "report.html").read_text())
                 for folder in (out, tmp_path)]  # fmt: skip
     assert captions[0] == captions[1] and len(captions[0]) == 4  # the report's order, whenever each was drawn
