@@ -26,7 +26,7 @@ from vfcc._validation import FloatArray, positive_int
 from vfcc.control.semiactive import Controller
 from vfcc.devices.connectors import DeviceSet
 from vfcc.errors import SimulationError
-from vfcc.metrics import _abs_peaks, peak_name
+from vfcc.metrics import peak_name
 from vfcc.structure.model import StructureModel
 
 from . import _kernels
@@ -43,7 +43,7 @@ from ._nonlinear import (
 )
 from .discretize import discretize
 from .loads import Excitation
-from .response import floor_histories, response_dataset
+from .response import loads_response_dataset, step_peaks
 
 #: Histories whose peak over every step is kept (name → the dimension it keeps besides ``record``).
 PEAK_HISTORIES: dict[str, str] = {
@@ -148,15 +148,12 @@ def _keep_chunk(
     A non-finite state is the run's divergence error."""
     kept, peaks, offsets = into
     states, forces, commands, indents = out
-    n, n3 = model.n, model.n_dof
-    try:
-        accel, drift = floor_histories(model, model.state_space(), states, loads, run.columns, forces)
+    try:  # one compiled pass over the chunk, no history of the floor accelerations or drifts
+        found = step_peaks(model, model.state_space(), states, loads, run.columns, (forces, commands, indents))
     except SimulationError:
         raise diverged(model, devices, run.dt) from None
-    every = {"drift_ratio": drift, "floor_acceleration": accel, "cladding_displacement": states[:, :, n:n3],
-             "bumper_indentation": indents, "device_force": forces, "command": commands}  # fmt: skip
-    for name in PEAK_HISTORIES:  # one compiled pass each, no |values| temporary
-        peak = _abs_peaks(every[name])
+    for name in PEAK_HISTORIES:
+        peak = found[name]
         peaks[name] = np.maximum(peaks[name], peak) if name in peaks else peak
     histories = {"states": states, "device_force": forces, "command": commands, "bumper_indentation": indents}
     if energy:
@@ -184,7 +181,7 @@ def _kept_dataset(
     """The response Dataset of the kept steps (every ``keep``-th step of the run; ``kept`` holds their
     states, device variables and energies) with ``<variable>_peak`` over every step."""
     states = kept.pop("states")
-    inputs = run.inputs(every=keep)  # the kept steps are 0, keep, 2 keep, … of the run
+    loads = np.ascontiguousarray(run.loads[:, ::keep])  # the kept steps are 0, keep, 2 keep, … of the run
     node_dims = ("record", "time", "node")
     variables: dict[str, tuple[tuple[str, ...], FloatArray]] = {
         name: (node_dims, kept.pop(name)) for name in ("device_force", "command", "bumper_indentation")
@@ -192,16 +189,15 @@ def _kept_dataset(
     if kept:  # the energies, in the order of the full run's Dataset
         variables["dissipated_energy"] = (node_dims, kept.pop("dissipated_energy"))
         variables.update({name: (("record", "time"), values) for name, values in kept.items()})
-    result = response_dataset(
-        model, model.state_space(), states, inputs, run.dt, names=run.names,
+    variables.update({peak_name(name): (("record", dim), peaks[name]) for name, dim in PEAK_HISTORIES.items()})
+    result = loads_response_dataset(
+        model, model.state_space(), states, loads, run.columns, run.dt, names=run.names,
         sources=[exc.source for exc in batch], device_forces=variables["device_force"][1], variables=variables,
-        columns=run.columns, keep=keep,
+        keep=keep,
     )  # fmt: skip
     _label(result, devices, run.controller)  # the device variables' units, which their peaks take
-    result.update({  # one merge for all the peaks (one per variable costs a merge each)
-        peak_name(name): xr.Variable(("record", dim), peaks[name], attrs={
-            "units": result[name].attrs.get("units", ""), "long_name": f"max over every step of |{name}|"})
-        for name, dim in PEAK_HISTORIES.items()
-    })  # fmt: skip
+    for name in PEAK_HISTORIES:  # the Dataset is built once: the peaks' attributes follow their histories'
+        result[peak_name(name)].attrs.update(
+            units=result[name].attrs.get("units", ""), long_name=f"max over every step of |{name}|")
     result.attrs.update(keep_every=keep, history_dt=keep * run.dt)
     return result
