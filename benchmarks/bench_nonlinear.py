@@ -239,11 +239,14 @@ def main() -> None:
         t_ops = record.best("opensees friction on")
         print(f"OpenSeesPy ON friction (Newton): {1e3 * t_ops:8.1f} ms (analyze only)")
         for case in setups:
-            for label_, key in (("simulate", f"{case} simulate"), ("loop", f"{case} loop new")):
+            # simulate with its default energy histories, without them (OpenSees computes none), the loop alone
+            for label_, key in (("simulate", f"{case} simulate"),
+                                ("simulate energy=False", f"{case} simulate energy=False"),
+                                ("loop", f"{case} loop new")):  # fmt: skip
                 ratio = t_ops / record.best(key)
                 goal = ">= 35" if (case, label_) == ("lqr", "simulate") else ""
                 record.ratio(f"opensees friction / vfcc {case} {label_}", ratio, goal)
-                print(f"  OpenSees / vfcc {case} {label_:8s}: {ratio:6.1f}x")
+                print(f"  OpenSees / vfcc {case} {label_:21s}: {ratio:6.1f}x")
         ops_peaks = record.data["results"]["opensees on peaks"]
         vfcc_peaks = record.data["results"]["vfcc on peaks"]
         for key in ("drift", "accel"):
