@@ -24,6 +24,16 @@ def test_interp_columns_equals_np_interp_bit_for_bit(n: int, dt_old: float, dt_n
     np.testing.assert_array_equal(interp_columns(x, xp, fp), want)
 
 
+def test_interp_columns_equals_np_interp_for_points_in_any_order() -> None:
+    """The interval walk from one x to the next (no searchsorted) in both directions, jumps, ±inf, NaN."""
+    rng = np.random.default_rng(11)
+    xp = np.cumsum(rng.uniform(0.01, 1.0, 300))
+    fp = rng.normal(size=(300, 3))
+    x = np.concatenate([rng.uniform(-5.0, xp[-1] + 5.0, 2000), xp[::-7], [np.inf, -np.inf, np.nan, xp[0]]])
+    want = np.stack([np.interp(x, xp, fp[:, j]) for j in range(3)], axis=1)
+    np.testing.assert_array_equal(interp_columns(x, xp, fp), want)
+
+
 def test_resampled_floor_and_node_loads_equal_np_interp() -> None:
     rng = np.random.default_rng(3)
     exc = Excitation(dt=0.05, floor_loads=rng.normal(size=(201, 4)), node_loads=rng.normal(size=(201, 8)))

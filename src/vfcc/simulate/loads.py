@@ -147,7 +147,8 @@ def interp_columns(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> FloatArray:
 
     The same values bit for bit (the arithmetic of numpy's ``interp``: the interval of each x found once
     for all columns, then slope · (x − xp_j) + fp_j), without the per-column passes and the stacking copy.
-    ``xp`` (≥ 2 values) must increase; ``x`` is searched in increasing order when it increases.
+    ``xp`` (≥ 2 values) must increase; the interval of each x is found by a walk from the previous x's (one
+    step per abscissa passed: a single pass when ``x`` increases, as a resampling grid does; any order works).
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     xp = np.ascontiguousarray(xp, dtype=np.float64)
@@ -155,16 +156,15 @@ def interp_columns(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> FloatArray:
     if xp.ndim != 1 or fp.ndim != 2 or fp.shape[0] != xp.shape[0] or xp.shape[0] < 2:
         raise ShapeMismatchError("fp", f"shape {fp.shape} for {xp.shape[0]} abscissae", "(len(xp) >= 2, m)")
     out = np.empty((x.shape[0], fp.shape[1]))
-    _interp_columns(x, xp, fp, np.searchsorted(xp, x, side="right") - 1, out)
+    _interp_columns(x, xp, fp, out)
     return out
 
 
 @njit(cache=True, nogil=True)
-def _interp_columns(
-    x: FloatArray, xp: FloatArray, fp: FloatArray, left: np.ndarray, out: FloatArray
-) -> None:  # pragma: no cover - compiled
-    """out[i, :] = the linear interpolation of ``fp`` at x[i]; ``left``[i] = the last j with xp[j] <= x[i]
-    (−1: below xp[0]). numpy's ``interp`` branches: below / at or above the last abscissa the end values,
+def _interp_columns(x: FloatArray, xp: FloatArray, fp: FloatArray, out: FloatArray) -> None:  # pragma: no cover
+    """out[i, :] = the linear interpolation of ``fp`` at x[i], with j = the last index with xp[j] <= x[i]
+    (−1: below xp[0]; ``numpy.searchsorted(xp, x, side="right") − 1``, found by walking from the previous
+    x's j). numpy's ``interp`` branches: below / at or above the last abscissa the end values,
     an abscissa hit exactly its value, else slope (fp[j+1] − fp[j]) / (xp[j+1] − xp[j]) (computed once
     per interval, as numpy does when there are fewer abscissae than points) times (x − xp[j]) plus fp[j],
     from the other end when that is NaN."""
@@ -173,9 +173,13 @@ def _interp_columns(
     for j in range(n - 1):
         for c in range(m):
             slopes[j, c] = (fp[j + 1, c] - fp[j, c]) / (xp[j + 1] - xp[j])
+    j = -1
     for i in range(x.shape[0]):
-        j = left[i]
         xi = x[i]
+        while j >= 0 and xp[j] > xi:
+            j -= 1
+        while j + 1 < n and xp[j + 1] <= xi:
+            j += 1
         if xi != xi:
             out[i] = xi
         elif j < 0:
