@@ -5,6 +5,8 @@ Kernels take arrays and scalars only.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -199,3 +201,33 @@ def cholesky_column_nb(root: np.ndarray, coherence: np.ndarray, m: int, jitter: 
         for j in range(m, n):
             out[f, j - m] = st[m, j]
     return True
+
+
+@njit(cache=True, nogil=True)
+def deodatis_rows_nb(h: np.ndarray, phase: np.ndarray, scale: float, b: np.ndarray) -> None:
+    """The spectral rows of one column m of the Deodatis sum: b[j, l] = scale h[l, j] e^{i phase[l]} for
+    l < N, 0 beyond (``h`` (N, n − m) the factors H_jm, ``phase`` (N,) [rad], ``b`` (n − m, M) complex,
+    M ≥ N). Releases the GIL."""
+    n_freq, n_col = h.shape
+    b[:] = 0.0
+    for l in range(n_freq):
+        e = scale * complex(math.cos(phase[l]), math.sin(phase[l]))
+        for j in range(n_col):
+            b[j, l] = h[l, j] * e
+
+
+@njit(cache=True, nogil=True)
+def deodatis_add_nb(g: np.ndarray, m_fft: float, rate: float, dt: float, m: int, out: np.ndarray) -> None:
+    """out[k, m + j] += Re(M g[j, k mod M] e^{i rate k dt}) for every step k of ``out`` (nt, n) and column
+    j of ``g`` (n − m, M), numpy's inverse FFT (scaled by 1/M, which the product with M = ``m_fft`` undoes;
+    exactly when M is a power of two) of the rows of :func:`deodatis_rows_nb`; ``rate`` = (m + 1) ΔΩ/n
+    [rad/s], ``dt`` [s]. Releases the GIL."""
+    n_col, n_rows = g.shape
+    for k in range(out.shape[0]):
+        theta = rate * (dt * k)
+        c = math.cos(theta)
+        s = math.sin(theta)
+        q = k % n_rows
+        for j in range(n_col):
+            v = g[j, q]
+            out[k, m + j] += (v.real * c - v.imag * s) * m_fft

@@ -714,20 +714,20 @@ def _deodatis_fft(
     generator: np.random.Generator,
 ) -> FloatArray:
     """The fluctuations (nt, n) of eq. 38 [m/s]: per column m, the inverse FFT of B_jm(l ΔΩ) (each j's
-    transform contiguous, the same values as along the first axis), and its periodic repetition q = k mod
-    M taken as whole periods of the FFT's rows (no gather of g[q]; the same products)."""
+    transform contiguous), then Re(h_jm(q dt) e^{i (m+1) ΔΩ t/n}) added for every step, q = k mod M (the
+    rows of the FFT again every M steps), in :func:`vfcc.hazards._kernels.deodatis_rows_nb` and
+    :func:`~vfcc.hazards._kernels.deodatis_add_nb` (no transposed copies, no (nt, n − m) complex
+    temporaries; round-off only against the numpy form of the same sums, ≈ 1e-15 of the field's peak)."""
+    from vfcc.hazards._kernels import deodatis_add_nb, deodatis_rows_nb
+
     n = z.size
     phases = generator.uniform(0.0, 2.0 * np.pi, size=(n, n_freq))  # Φ_ml, m = 1..n, l = 0..N-1
-    t = dt * np.arange(nt)
     out = np.zeros((nt, n))
     for m, h in enumerate(factor_columns(site, z, n_freq, dw)):  # h (N, n − m): H_jm(Ω_ml), j ≥ m
-        b = np.zeros((n - m, m_fft), dtype=np.complex128)
-        b[:, :n_freq] = (2.0 * h * math.sqrt(dw) * np.exp(1j * phases[m])[:, None]).T
-        g = (np.fft.ifft(b, axis=1) * m_fft).T  # h_jm(q dt) = Σ_l B_jm(l dw) exp(i l dw q dt), (M, n − m)
-        mod = np.exp(1j * (m + 1) * dw * t / n)
-        for k0 in range(0, nt, m_fft):  # q = k mod M: the rows of g again every M steps
-            k1 = min(k0 + m_fft, nt)
-            out[k0:k1, m:] += np.real(g[: k1 - k0] * mod[k0:k1, None])
+        b = np.empty((n - m, m_fft), dtype=np.complex128)
+        deodatis_rows_nb(h, phases[m], 2.0 * math.sqrt(dw), b)  # B_jm(l ΔΩ), zero for l ≥ N
+        g = np.fft.ifft(b, axis=1)  # h_jm(q dt) / M = Σ_l B_jm(l dw) exp(i l dw q dt) / M, (n − m, M)
+        deodatis_add_nb(g, float(m_fft), (m + 1) * dw / n, dt, m, out)
     return out
 
 
