@@ -14,9 +14,11 @@ Run on demand (not a test)::
    compared — every ``tables/*.md`` (the printed cells) identical, every ``tables/*.csv`` number within
    a relative 1e-9 (the full-precision CSVs differ in round-off only: ~1e-15 in a peak, more in a
    difference of two close numbers such as a relative difference near zero).
-3. The same study in-process on one worker under cProfile: the time per stage (compiled stepping
-   loops, discretisation and modal forms, Dataset assembly, ground-motion suites, wind fields, design,
-   report), as the profile table of ``benchmarks/README.md``.
+3. The same study in-process on one worker under cProfile (own CPU time of the calling thread, BLAS on
+   one thread, dask marked absent: as a task of ``vfcc reproduce``; the figure helpers' CPU is not in
+   it): the time per stage (compiled stepping loops, discretisation and modal forms, Dataset assembly,
+   ground-motion suites, wind fields, design, report), as the profile table of ``benchmarks/README.md``,
+   and the 15 largest own times of what no stage names ("other").
 
 Writes ``results/bench_reproduce.json`` (``results/bench_reproduce_synthetic.json`` with ``--records none``).
 """
@@ -131,30 +133,43 @@ def compare_tables(reference: Path, new: Path) -> dict[str, object]:
             "identical_to_printed_digits": not md_diff and not csv_diff and worst <= 1e-9}  # fmt: skip
 
 
-def profile_study(records: Path | None) -> list[tuple[str, float]]:
-    """Own time per stage [s] of the study + report on one worker (cProfile)."""
+#: Functions of the "other" stage listed by name in the profile (the largest own times).
+OTHER_LISTED = 15
+
+
+def profile_study(records: Path | None) -> tuple[list[tuple[str, float]], list[tuple[str, float, int]]]:
+    """Own CPU time per stage [s] of the study + report on one worker (cProfile with a thread-CPU timer,
+    BLAS on one thread and dask marked absent, as in ``vfcc reproduce``'s tasks), and the
+    :data:`OTHER_LISTED` largest own times of the "other" stage: (function, s, calls)."""
+    from threadpoolctl import threadpool_limits
+
+    from vfcc.cli._common import without_dask
+
+    without_dask()
     from vfcc.study.report import write_report
     from vfcc.study.runner import StudyConfig, run_study
 
-    prof = cProfile.Profile()
-    with tempfile.TemporaryDirectory() as tmp:
+    prof = cProfile.Profile(time.thread_time)
+    with tempfile.TemporaryDirectory() as tmp, threadpool_limits(limits=1):
         prof.enable()
         result = run_study(StudyConfig(record_dir=records), workers=1)
         write_report(result, Path(tmp))
         prof.disable()
     stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
     totals = {label: 0.0 for label, _ in STAGES}
-    other = 0.0
-    for (file, _, func), (_, _, tottime, _, _) in stats.items():
+    other: list[tuple[str, float, int]] = []
+    for (file, line, func), (_, calls, tottime, _, _) in stats.items():
         key = f"{file}:{func}"
         for label, needles in STAGES:
             if any(n in key for n in needles):
                 totals[label] += tottime
                 break
         else:
-            other += tottime
+            where = file.split("site-packages/")[-1].split("/src/")[-1]
+            other.append((f"{where}:{line}({func})", tottime, calls))
     rows = sorted(totals.items(), key=lambda kv: -kv[1])
-    return [*rows, ("other (Python glue, numpy, scipy)", other)]
+    other.sort(key=lambda row: -row[1])
+    return [*rows, ("other (Python glue, numpy, scipy)", sum(t for _, t, _ in other))], other[:OTHER_LISTED]
 
 
 def _line(label: str, m: dict[str, float]) -> str:
@@ -212,12 +227,16 @@ def main() -> None:
             record.ratio(f"reproduce {key}: {name}", ratio, "")
             print(f"{name}, {key}: {ratio:.2f}")
     if not args.no_profile:
-        rows = profile_study(records)
+        rows, other = profile_study(records)
         total = sum(t for _, t in rows)
         record.result("profile_s", dict(rows))
-        print("\n| stage (one worker, cProfile own time) | s | share |\n|---|---:|---:|")
+        record.result("profile_other_top", [{"function": f, "s": t, "calls": n} for f, t, n in other])
+        print("\n| stage (one worker, cProfile own CPU time) | s | share |\n|---|---:|---:|")
         for label, t in rows:
             print(f"| {label} | {t:.1f} | {100 * t / total:.0f} % |")
+        print(f"\n| the {len(other)} largest own times of \"other\" | s | calls |\n|---|---:|---:|")
+        for function, t, n in other:
+            print(f"| `{function}` | {t:.2f} | {n} |")
     record.write()
 
 
