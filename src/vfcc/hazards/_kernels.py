@@ -231,3 +231,43 @@ def deodatis_add_nb(g: np.ndarray, m_fft: float, rate: float, dt: float, m: int,
         for j in range(n_col):
             v = g[j, q]
             out[k, m + j] += (v.real * c - v.imag * s) * m_fft
+
+
+@njit(cache=True, nogil=True)
+def davenport_products_nb(
+    d: np.ndarray, v: np.ndarray, rate: np.ndarray, w: np.ndarray, refresh: int, product: np.ndarray
+) -> None:  # fmt: skip
+    """product[j] = d[j] ∘ (Coh(Ω_j) (d[j] ∘ v)) with the Davenport coherence Coh_il = exp(rate_il |Ω_j|)
+    (``d`` (N, n), ``v`` (n,), ``rate`` (n, n) [s/rad], ``w`` (N,) = |Ω| [rad/s], ``product`` (N, n)) by
+    the recurrence of :func:`vfcc.hazards.wind.wind_load_cross_spectrum_products`: Coh(Ω + ΔΩ) =
+    Coh(Ω) ∘ exp(rate ΔΩ) while the steps ΔΩ stay equal (within 1e-9 relative), computed directly every
+    ``refresh`` frequencies and after a change of step. Releases the GIL."""
+    n_w, n = d.shape
+    coh = np.empty((n, n))
+    factor = np.empty((n, n))
+    dv = np.empty(n)
+    has_factor = False
+    last_step = math.nan
+    for j in range(n_w):
+        step = w[j] - w[j - 1] if j else math.nan
+        if has_factor and j % refresh != 0 and abs(step - last_step) <= 1e-9 * abs(step):
+            for a in range(n):
+                for b in range(n):
+                    coh[a, b] *= factor[a, b]
+        else:
+            for a in range(n):
+                for b in range(n):
+                    coh[a, b] = math.exp(rate[a, b] * w[j])
+            if j:
+                for a in range(n):
+                    for b in range(n):
+                        factor[a, b] = math.exp(rate[a, b] * step)
+                has_factor = True
+            last_step = step
+        for b in range(n):
+            dv[b] = d[j, b] * v[b]
+        for a in range(n):
+            acc = 0.0
+            for b in range(n):
+                acc += coh[a, b] * dv[b]
+            product[j, a] = d[j, a] * acc

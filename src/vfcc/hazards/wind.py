@@ -544,21 +544,14 @@ def wind_load_cross_spectrum_products(
     d = _load_factor(site, z, areas, drag_coefficient)[None, :] * np.sqrt(wind_speed_psd(site, z, w))
     rate = -site.coherence_decay * coherence_distance(site, z) / (2 * np.pi)  # Coh = exp(rate |Ω|)
     product = np.empty_like(d)
-    coh = np.empty((z.size, z.size))
-    factor: FloatArray | None = None  # exp(rate ΔΩ) for the last step ΔΩ
-    last_step = math.nan
-    for j in range(w.size):
-        if site.coherence_model != "davenport":  # no recurrence for the other models: direct, frequency by frequency
-            product[j] = d[j] * (coherence(site, z, w[j : j + 1])[0] @ (d[j] * v))
-            continue
-        step = w[j] - w[j - 1] if j else math.nan
-        if factor is not None and j % COHERENCE_REFRESH and abs(step - last_step) <= 1e-9 * abs(step):
-            coh *= factor
-        else:
-            np.exp(rate * w[j], out=coh)
-            factor = np.exp(rate * step) if j else None
-            last_step = step
-        product[j] = d[j] * (coh @ (d[j] * v))
+    if site.coherence_model == "davenport":  # the recurrence, compiled
+        from vfcc.hazards._kernels import davenport_products_nb
+
+        davenport_products_nb(np.ascontiguousarray(d), np.ascontiguousarray(v), np.ascontiguousarray(rate), w,
+                              COHERENCE_REFRESH, product)  # fmt: skip
+        return np.asarray(d * d, dtype=np.float64), product
+    for j in range(w.size):  # no recurrence for the other models: direct, frequency by frequency
+        product[j] = d[j] * (coherence(site, z, w[j : j + 1])[0] @ (d[j] * v))
     return np.asarray(d * d, dtype=np.float64), product
 
 
