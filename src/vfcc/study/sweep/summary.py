@@ -75,7 +75,7 @@ def _index_figure(table: pd.DataFrame, index: str, path: Path) -> Path | None:
         ax.set_title(kind)
         ax.set_xlabel("F_cp [kN]")
         ax.set_ylabel(f"{index} [-]")
-        ax.legend(fontsize="small")
+        ax.legend(fontsize="small", loc="best")  # explicit: no slow-placement warning under load (same pixels)
     fig.suptitle(f"{index} against the friction capacity (per hazard)")
     atomic_write(path, lambda p: fig.savefig(p, dpi=110, format="png"))
     return path
