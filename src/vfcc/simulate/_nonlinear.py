@@ -101,8 +101,24 @@ _DEVICE_UNITS = {
 }
 
 
+#: The parameter tables of recent device sets (immutable objects), built once per set: the loop is called once
+#: per time chunk and per run with the same devices (``DeviceSet.tables`` costs ≈ 0.6 ms for sac20's 40 nodes).
+_TABLES: weakref.WeakKeyDictionary[DeviceSet, tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _device_tables(devices: DeviceSet) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]:
+    """``devices.tables()`` (LuGre rows, has_friction, bumper rows, has_bumper), memoised per device set; the
+    callers only read them."""
+    tables = _TABLES.get(devices)
+    if tables is None:
+        tables = _TABLES[devices] = devices.tables()
+    return tables
+
+
 def _initial_levels(devices: DeviceSet, controller: Controller) -> FloatArray:
-    lugre, has, _, _ = devices.tables()
+    lugre, has, _, _ = _device_tables(devices)
     if controller.kind == "passive_on":
         return np.where(has, lugre[:, P_CAPACITY], lugre[:, P_MIN_LEVEL])
     return lugre[:, P_MIN_LEVEL].copy()
@@ -391,7 +407,7 @@ def simulate_devices_compiled(
     n, nc = model.n, model.n_nodes
     n_s = 6 * n
     n_rec, nt, _ = inputs.shape
-    lugre, has_l, bump, has_b = devices.tables()
+    lugre, has_l, bump, has_b = _device_tables(devices)
     if columns is None:
         active = np.any(inputs != 0.0, axis=(0, 1))
         u = np.ascontiguousarray(inputs[:, :, active])
