@@ -14,7 +14,9 @@ records per group in a batch of 64, ``lockstep_group``). Timed in the same run, 
 reference for what the groups gain), the loop on 1 thread with groups of 4, 8 and 16 (the choice of
 ``lockstep_group``), and the whole ``simulate`` call on 2 threads (goal ≤ 30 ms per simulation), with
 every step kept, with ``keep_every=4`` (histories at 20 ms, peaks over every step) and with the response
-pass (accelerations, drifts) on one thread instead of shared among the threads. With
+pass (accelerations, drifts) on one thread instead of shared among the threads, and the Dataset of the
+batch built from the loop's outputs from the compact loads (as ``simulate`` does) and from the full-width
+inputs u (B, nt, 1 + 3n) (as it did before 17 Dec 08:43: 375 MB of mostly zeros for 64 records). With
 ``--reference-src`` the loop on 2 threads and the whole ``simulate`` (every step, ``keep_every=4``) are
 timed for that checkout and for this tree in fresh processes on the same inputs, their rounds
 interleaved (reference / this tree, wall and CPU of the process). On a shared machine the load average
@@ -26,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import tempfile
 
@@ -41,9 +44,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _record import DEFAULT_RECORDS, Record, ground_motion
-from vfcc.control.cases import paper_case
+from vfcc.control.cases import CaseSetup, paper_case
 from vfcc.simulate import Excitation, _kernels, discretize, response, simulate
-from vfcc.simulate._nonlinear import simulate_devices_compiled
+from vfcc.simulate._nonlinear import _device_dataset, _prepare, simulate_devices_compiled
+from vfcc.structure.model import StructureModel
 
 DT, DURATION = 0.005, 60.0
 GROUPS = (4, 8, 16)
@@ -98,6 +102,31 @@ def checkout_round(src: Path, ag: np.ndarray, batch: int) -> dict[str, list[floa
         done = subprocess.run([sys.executable, "-c", _ROUND, str(path), str(DT), str(batch)],
                               capture_output=True, text=True, env=env, check=True)  # fmt: skip
     return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def time_datasets(record: Record, model: StructureModel, excitations: list[Excitation], setup: CaseSetup) -> None:
+    """The response Dataset of one loop's outputs, from the compact loads and from the full-width inputs
+    (wall and process CPU, the same outputs for both)."""
+    run = _prepare(model, excitations, setup.devices, setup.controller, None, None)
+    disc = discretize(model.state_space(), run.dt, active_inputs=run.active, include_devices=True)
+    out = simulate_devices_compiled(model, disc, run.loads, run.x0, setup.devices, run.controller, columns=run.columns)
+    sources = [exc.source for exc in excitations]
+    for label in ("compact loads", "full inputs"):
+        t0, c0 = time.perf_counter(), _process_cpu()
+        if label == "compact loads":
+            ds = _device_dataset(model, out, run.loads, run, excitations, setup.devices, energy=False)
+        else:
+            ds = response.response_dataset(model, model.state_space(), out[0], run.inputs(), run.dt, names=run.names,
+                                           sources=sources, device_forces=out[1], columns=run.columns)  # fmt: skip
+        record.time(f"dataset of the batch from the {label} (wall)", time.perf_counter() - t0)
+        record.time(f"dataset of the batch from the {label} (cpu)", _process_cpu() - c0)
+        del ds
+
+
+def _process_cpu() -> float:
+    """User + system CPU seconds of this process (all its threads)."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def compare_checkouts(record: Record, reference: Path, ag: np.ndarray, batch: int, repeat: int) -> None:
@@ -170,6 +199,7 @@ def main() -> None:
         simulate(model, excitations, devices=setup.devices, controller=setup.controller, energy=False)
         record.time("simulate 2 threads energy=False, response pass on 1 thread", time.perf_counter() - t0)
         response.run_parallel = shared
+        time_datasets(record, model, excitations, setup)
     t1, t2 = record.best("loop 1 thread"), record.best("loop 2 thread")
     t_sim = record.best("simulate 2 threads energy=False keep_every=1")
     t_kept = record.best("simulate 2 threads energy=False keep_every=4")
@@ -190,6 +220,12 @@ def main() -> None:
     print(f"simulate (2 threads, energy=False): {t_sim:.2f} s = {1e3 * t_sim / args.batch:.1f} ms per simulation")
     print(f"  with keep_every=4: {t_kept:.2f} s = {1e3 * t_kept / args.batch:.1f} ms per simulation")
     print(f"  with the response pass on one thread: {1e3 * t_serial / args.batch:.1f} ms per simulation")
+    for kind in ("wall", "cpu"):
+        t_new = record.best(f"dataset of the batch from the compact loads ({kind})")
+        t_old = record.best(f"dataset of the batch from the full inputs ({kind})")
+        record.ratio(f"dataset of the batch ({kind}): full inputs / compact loads", t_old / t_new)
+        print(f"dataset of the batch ({kind}): compact loads {1e3 * t_new / args.batch:.1f} ms per simulation, "
+              f"full inputs {1e3 * t_old / args.batch:.1f} ms ({t_old / t_new:.2f}x)")
     record.write()
 
 
