@@ -16,7 +16,9 @@ reference for what the groups gain), the loop on 1 thread with groups of 4, 8 an
 every step kept, with ``keep_every=4`` (histories at 20 ms, peaks over every step) and with the response
 pass (accelerations, drifts) on one thread instead of shared among the threads, and the Dataset of the
 batch built from the loop's outputs from the compact loads (as ``simulate`` does) and from the full-width
-inputs u (B, nt, 1 + 3n) (as it did before 17 Dec 08:43: 375 MB of mostly zeros for 64 records). With
+inputs u (B, nt, 1 + 3n) (as it did before 17 Dec 08:43: 375 MB of mostly zeros for 64 records), and the
+peaks over every step of those outputs (what a time chunk of a ``keep_every`` run needs) from one pass
+(``response.step_peaks``) and from the floor pass plus one ``metrics._abs_peaks`` per history. With
 ``--reference-src`` the loop on 2 threads and the whole ``simulate`` (every step, ``keep_every=4``) are
 timed for that checkout and for this tree in fresh processes on the same inputs, their rounds
 interleaved (reference / this tree, wall and CPU of the process). On a shared machine the load average
@@ -45,6 +47,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _record import DEFAULT_RECORDS, Record, ground_motion
 from vfcc.control.cases import CaseSetup, paper_case
+from vfcc.metrics import _abs_peaks
 from vfcc.simulate import Excitation, _kernels, discretize, response, simulate
 from vfcc.simulate._nonlinear import _device_dataset, _prepare, simulate_devices_compiled
 from vfcc.structure.model import StructureModel
@@ -121,6 +124,19 @@ def time_datasets(record: Record, model: StructureModel, excitations: list[Excit
         record.time(f"dataset of the batch from the {label} (wall)", time.perf_counter() - t0)
         record.time(f"dataset of the batch from the {label} (cpu)", _process_cpu() - c0)
         del ds
+    n, n3 = model.n, model.n_dof
+    ss = model.state_space()
+    for label in ("one pass", "floor pass + abs peaks"):
+        t0, c0 = time.perf_counter(), _process_cpu()
+        if label == "one pass":
+            response.step_peaks(model, ss, out[0], run.loads, run.columns, out[1:])
+        else:
+            accel, drift = response.floor_histories(model, ss, out[0], run.loads, run.columns, out[1])
+            for values in (accel, drift, out[0][:, :, n:n3], *out[1:]):
+                _abs_peaks(values)
+            del accel, drift
+        record.time(f"peaks of the batch, {label} (wall)", time.perf_counter() - t0)
+        record.time(f"peaks of the batch, {label} (cpu)", _process_cpu() - c0)
 
 
 def _process_cpu() -> float:
@@ -226,6 +242,11 @@ def main() -> None:
         record.ratio(f"dataset of the batch ({kind}): full inputs / compact loads", t_old / t_new)
         print(f"dataset of the batch ({kind}): compact loads {1e3 * t_new / args.batch:.1f} ms per simulation, "
               f"full inputs {1e3 * t_old / args.batch:.1f} ms ({t_old / t_new:.2f}x)")
+        t_one = record.best(f"peaks of the batch, one pass ({kind})")
+        t_sep = record.best(f"peaks of the batch, floor pass + abs peaks ({kind})")
+        record.ratio(f"peaks of the batch ({kind}): floor pass + abs peaks / one pass", t_sep / t_one)
+        print(f"peaks of the batch ({kind}): one pass {1e3 * t_one / args.batch:.1f} ms per simulation, "
+              f"floor pass + abs peaks {1e3 * t_sep / args.batch:.1f} ms ({t_sep / t_one:.2f}x)")
     record.write()
 
 
