@@ -15,8 +15,10 @@ variables that glibc reads at start-up, to the processes it starts (figure helpe
 workers). Only :func:`vfcc.cli.main` calls it: importing vfcc as a library changes nothing. It does nothing
 outside glibc, when ``VFCC_MALLOC_TUNING=0``, or when the user has set any glibc malloc variable
 (``MALLOC_*_`` or ``glibc.malloc`` in ``GLIBC_TUNABLES``): the user's own settings win. The values are ASSUMED
-(chosen from ``vfcc reproduce``'s page faults, ``benchmarks/README.md``); peak memory stays far below the
-1-GB goal.
+(chosen from ``vfcc reproduce``'s page faults and peak memory, ``benchmarks/README.md``: with trim / top-pad
+values of 1 GiB / 256 MiB, 256 / 64 MiB and 128 / 32 MiB it had the same 142–154 k page faults and 1.6 s of
+system time, and a process-tree peak of 873, 864 and 850 MB, against 1.3 M faults, 7.5 s and ≈ 810 MB untuned;
+the smallest pair is kept).
 
 A study run from the library (``run_study`` without the command line) keeps the older, leaner setting
 :func:`release_large_arrays` (:data:`POOL_MMAP_THRESHOLD`) while its thread pool runs; after
@@ -36,9 +38,9 @@ _M_MMAP_THRESHOLD = -3
 #: Blocks smaller than this [bytes] come from the heap (ASSUMED: glibc's largest allowed value on 64-bit).
 MMAP_THRESHOLD = 32 * 2**20
 #: Free memory at the top of a heap is returned to the kernel beyond this [bytes] (ASSUMED).
-TRIM_THRESHOLD = 2**30
+TRIM_THRESHOLD = 128 * 2**20
 #: Extra memory [bytes] a heap grows by in one system call (ASSUMED; untouched pages cost no RAM).
-TOP_PAD = 256 * 2**20
+TOP_PAD = 32 * 2**20
 
 #: glibc's mmap threshold [bytes] a study's thread pool sets when the allocator was not tuned (ASSUMED 1 MiB):
 #: arrays above it are mapped and returned to the system when freed. glibc's default threshold grows up to
