@@ -14,6 +14,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from importlib import metadata
@@ -133,3 +134,16 @@ def ground_motion(records: Path | None, dt: float, duration: float) -> tuple[np.
     rng = np.random.default_rng(1)
     envelope = np.clip(t / 5.0, 0, 1) * np.exp(-np.clip(t - 25.0, 0, None) / 10.0)
     return 0.5 * envelope * rng.standard_normal(t.size), "synthetic white noise (records folder absent)"
+
+
+def run_in_checkout(src: Path, script: str, record: np.ndarray, *args: object) -> Any:
+    """The JSON that ``script`` prints last, run by a fresh interpreter on the checkout ``src`` (its ``src/``
+    folder first on the path) with argv = [the saved ``record`` (.npy), *args]: the same inputs timed
+    on another version of the code (``--reference-src``)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "record.npy"
+        np.save(path, record)
+        env = {**os.environ, "PYTHONPATH": str(src)}
+        done = subprocess.run([sys.executable, "-c", script, str(path), *map(str, args)],
+                              capture_output=True, text=True, env=env, check=True)  # fmt: skip
+    return json.loads(done.stdout.strip().splitlines()[-1])

@@ -28,11 +28,8 @@ is recorded before and after. Writes ``results/bench_batch.json``.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import resource
-import subprocess
-import tempfile
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
@@ -45,7 +42,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _record import DEFAULT_RECORDS, Record, ground_motion
+from _record import DEFAULT_RECORDS, Record, ground_motion, run_in_checkout
 from vfcc.control.cases import CaseSetup, paper_case
 from vfcc.metrics import _abs_peaks
 from vfcc.simulate import Excitation, _kernels, discretize, response, simulate
@@ -98,13 +95,7 @@ print(json.dumps(out))
 
 def checkout_round(src: Path, ag: np.ndarray, batch: int) -> dict[str, list[float]]:
     """{label: [wall s, CPU s]} of one :data:`_ROUND` of the checkout ``src`` (a fresh process)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "ag.npy"
-        np.save(path, ag)
-        env = {**os.environ, "PYTHONPATH": str(src)}
-        done = subprocess.run([sys.executable, "-c", _ROUND, str(path), str(DT), str(batch)],
-                              capture_output=True, text=True, env=env, check=True)  # fmt: skip
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    return run_in_checkout(src, _ROUND, ag, DT, batch)
 
 
 def time_datasets(record: Record, model: StructureModel, excitations: list[Excitation], setup: CaseSetup) -> None:

@@ -31,8 +31,6 @@ import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import json
-import subprocess
 import sys
 import tempfile
 import time
@@ -43,7 +41,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _record import DEFAULT_RECORDS, Record, ground_motion
+from _record import DEFAULT_RECORDS, Record, ground_motion, run_in_checkout
 from bench_linear import build_opensees_model
 from legacy_kernels import legacy_simulate_devices
 from vfcc.control.cases import CaseSetup, paper_case
@@ -84,13 +82,7 @@ print(json.dumps(out))
 
 def reference_loops(src: Path, ag: np.ndarray, repeats: int) -> dict[str, list[float]]:
     """CPU seconds of the sac20 ON and LQR loops of the checkout ``src`` (fresh process, ``repeats`` each)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "ag.npy"
-        np.save(path, ag)
-        env = {**os.environ, "PYTHONPATH": str(src)}
-        done = subprocess.run([sys.executable, "-c", _REFERENCE_LOOPS, str(path), str(DT), str(repeats)],
-                              capture_output=True, text=True, env=env, check=True)  # fmt: skip
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    return run_in_checkout(src, _REFERENCE_LOOPS, ag, DT, repeats)
 
 
 def opensees_friction(setup: CaseSetup, ag: np.ndarray, dt: float) -> tuple[dict[str, float], float]:
