@@ -302,13 +302,20 @@ def _modal_kept_core(
 
 
 @njit(cache=True, nogil=True, inline="always")
+def abs_max_into(value: float, peaks: FloatArray, j: int) -> None:  # pragma: no cover - compiled
+    """peaks[j] = max(peaks[j], |value|), a NaN propagating (the rule of :func:`vfcc.metrics._abs_peaks`):
+    the one update of the running peaks of the compiled passes."""
+    a = abs(value)
+    if a > peaks[j] or a != a:
+        peaks[j] = a
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _running_peaks(values: FloatArray, rows: int, peak: FloatArray) -> None:  # pragma: no cover - compiled
-    """peak[j] = max(peak[j], max_{l < rows} |values[l, j]|); a NaN propagates (as metrics' one-pass peaks)."""
+    """peak[j] = max(peak[j], max_{l < rows} |values[l, j]|) (:func:`abs_max_into`)."""
     for ll in range(rows):
         for j in range(peak.shape[0]):
-            a = abs(values[ll, j])
-            if a > peak[j] or a != a:
-                peak[j] = a
+            abs_max_into(values[ll, j], peak, j)
 
 
 @njit(cache=True, nogil=True, inline="always")

@@ -28,7 +28,7 @@ from vfcc.structure.model import StateSpace, StructureModel
 
 from ._kernels import run_parallel
 from .loads import Excitation, nonzero_columns
-from .modal import ModalRun, drift_rows
+from .modal import ModalRun, abs_max_into, drift_rows
 
 #: Units of the Dataset variables.
 UNITS = {
@@ -303,14 +303,6 @@ def _floor_accelerations(
     return total
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _abs_max_into(value: float, peaks: FloatArray, j: int) -> None:  # pragma: no cover - compiled
-    """peaks[j] = max(peaks[j], |value|), a NaN propagating (the rule of :func:`vfcc.metrics._abs_peaks`)."""
-    a = abs(value)
-    if a > peaks[j] or a != a:
-        peaks[j] = a
-
-
 @njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
 def _step_peaks(
     states: FloatArray,
@@ -342,14 +334,14 @@ def _step_peaks(
             drift_rows(states[b, t0 : t0 + nb], heights, 0, nb, drift)
             for ll in range(nb):
                 for i in range(n):
-                    _abs_max_into(acc[i, ll], p_acc[b], i)
-                    _abs_max_into(drift[ll, i], p_drift[b], i)
+                    abs_max_into(acc[i, ll], p_acc[b], i)
+                    abs_max_into(drift[ll, i], p_drift[b], i)
                 x = states[b, t0 + ll]
                 for j in range(p_clad.shape[1]):
-                    _abs_max_into(x[n + j], p_clad[b], j)
-                    _abs_max_into(forces[b, t0 + ll, j], p_force[b], j)
-                    _abs_max_into(commands[b, t0 + ll, j], p_cmd[b], j)
-                    _abs_max_into(indents[b, t0 + ll, j], p_ind[b], j)
+                    abs_max_into(x[n + j], p_clad[b], j)
+                    abs_max_into(forces[b, t0 + ll, j], p_force[b], j)
+                    abs_max_into(commands[b, t0 + ll, j], p_cmd[b], j)
+                    abs_max_into(indents[b, t0 + ll, j], p_ind[b], j)
     return total
 
 
