@@ -97,15 +97,9 @@ def tune_allocator() -> bool:
         return False
     if not all([mallopt(parameter, value) == 1 for parameter, _, value in _SETTINGS]):
         return False  # glibc refused a value (mallopt returns 1 on success)
-    for _, name, value in _SETTINGS:
+    for _, name, value in _SETTINGS:  # for the children; they also mark this process as tuned
         os.environ[name] = str(value)
-    global _tuned
-    _tuned = True
     return True
-
-
-#: True once :func:`tune_allocator` applied its settings in this process.
-_tuned = False
 
 
 def release_large_arrays() -> bool:
@@ -117,7 +111,7 @@ def release_large_arrays() -> bool:
     bool
         True if the threshold was set.
     """
-    if _tuned or _user_settings_present(os.environ):
+    if _user_settings_present(os.environ):  # also after tune_allocator, whose variables are then set
         return False
     mallopt = _glibc_mallopt()
     return mallopt is not None and mallopt(_M_MMAP_THRESHOLD, POOL_MMAP_THRESHOLD) == 1
