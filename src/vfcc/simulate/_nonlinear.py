@@ -592,9 +592,8 @@ def _exogenous_map(
     """
     e_exo = np.hstack([-(model.M @ model.E_g)[:, None], model.E_w, model.E_b])
     active = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1))) if columns is None else columns
-    if columns is not None and inputs.shape[2] == active.size:  # already the compact loads
-        return np.ascontiguousarray(inputs), np.ascontiguousarray(e_exo[:, active])
-    return np.ascontiguousarray(inputs[:, :, active]), np.ascontiguousarray(e_exo[:, active])
+    compact = columns is not None and inputs.shape[2] == active.size  # already the compact loads
+    return np.ascontiguousarray(inputs if compact else inputs[:, :, active]), np.ascontiguousarray(e_exo[:, active])
 
 
 def energy_histories(
