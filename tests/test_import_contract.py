@@ -85,7 +85,35 @@ def test_figure_helper_loads_matplotlib_only(tmp_path: Path) -> None:
     assert "matplotlib.backends.backend_agg" in loaded
     assert _heavy(loaded, (*SCIENCE[1:], "pydantic", *UNUSED_BY_THE_STUDY)) == []
     assert sorted(m for m in loaded if m.startswith("vfcc.")) == [
-        "vfcc._version", "vfcc.errors", "vfcc.report", "vfcc.report._pipes"]  # fmt: skip
+        "vfcc._version", "vfcc.errors", "vfcc.report", "vfcc.report._pipes", "vfcc.report.drawing"]  # fmt: skip
+
+
+def test_the_figure_helpers_parent_side_loads_no_plotting_and_no_science(tmp_path: Path) -> None:
+    # what a command reads to start its figure helpers before it imports matplotlib and the study
+    code = ("from vfcc.report.render import FIGURE_DPI, FIGURE_PROCESSES, STUDY_FIGURE_PROCESSES, FigureRenderer, "
+            "check_formats, check_processes\n"
+            "assert check_formats(['svg']) == ('png', 'svg') and FIGURE_DPI == 300\n")  # fmt: skip
+    loaded = _loaded(code, tmp_path)
+    assert _heavy(loaded, (*SCIENCE, "pydantic", *PLOTTING, *UNUSED_BY_THE_STUDY)) == []
+    assert sorted(m for m in loaded if m.startswith("vfcc.")) == [
+        "vfcc._version", "vfcc.errors", "vfcc.report", "vfcc.report._pipes", "vfcc.report.render"]  # fmt: skip
+
+
+def test_reproduce_starts_its_figure_helper_before_it_imports_the_study(tmp_path: Path) -> None:
+    # the helper's imports (matplotlib) overlap the command's (the study's modules, matplotlib): when the
+    # helper starts, the command has loaded neither; an unknown --executor then ends the command (exit 2)
+    code = ("import vfcc.report.render as render\n"
+            "enter = render.FigureRenderer.__enter__\n"
+            "def record(self):\n"
+            "    open(os.environ['VFCC_MODULES_OUT'] + '.enter', 'w').write(json.dumps(sorted(sys.modules)))\n"
+            "    return enter(self)\n"
+            "render.FigureRenderer.__enter__ = record\n"
+            + _run_module("vfcc", "reproduce", "--executor", "none", "--out", str(tmp_path / "out")))  # fmt: skip
+    _loaded(code, tmp_path)
+    at_start = set(json.loads((tmp_path / "modules.json.enter").read_text()))
+    assert _heavy(at_start, (*SCIENCE, *PLOTTING)) == []
+    assert not [m for m in at_start if m.startswith(("vfcc.study", "vfcc.simulate", "vfcc.outputs"))]
+    assert not (tmp_path / "out").exists()  # (bad input: nothing written)
 
 
 def test_history_writer_loads_no_plotting_and_no_simulation(tmp_path: Path) -> None:

@@ -89,56 +89,57 @@ def reproduce_command(
     ] = False,
 ) -> None:
     """Run the paper's study for the chosen buildings and write tables, figures and report.html."""
-    from vfcc.report.figures import check_formats
-    from vfcc.study.report import study_figures, study_records, study_verdict, write_report
-    from vfcc.study.runner import StudyConfig, run_study, study_steps
+    from vfcc.report.render import FIGURE_DPI, STUDY_FIGURE_PROCESSES, FigureRenderer, check_formats
 
     with user_errors(interrupted=INTERRUPTED):
         if building not in ("sac9", "sac20", "both"):
             from vfcc.errors import InvalidInputError
 
             raise InvalidInputError("--building", building, "sac9, sac20 or both")
-        from vfcc.study.executor import STUDY_EXECUTOR, check_executor
-
-        where = check_executor(executor, field="--executor")
-        buildings = ("sac9", "sac20") if building == "both" else (building,)
-        from vfcc.outputs import RunManifest, check_output_dir, config_hash, files_under
-
-        check_output_dir(out, field="--out", inputs=[records])
-        settings = {
-            "buildings": buildings, "records": None if records is None else str(records.resolve()),
-            "parameters": parameters, "scaling": scaling, "wind_duration": wind_duration,
-            "record_duration": record_duration, "histories": not no_histories,
-        }  # fmt: skip
-        if fidelity:  # additive: the hash of a run without --fidelity is unchanged
-            settings.update({"fidelity": True, "fidelity_wind_duration": fidelity_wind_duration})
-        if control:  # additive, like --fidelity
-            settings["control"] = True
         formats = check_formats(figure_format or ())
-        config = StudyConfig(
-            buildings=buildings,
-            record_dir=records,
-            parameters=parameters,  # type: ignore[arg-type]
-            scaling=scaling,  # type: ignore[arg-type]
-            wind_duration=wind_duration,
-            record_duration=record_duration,
-            save_histories=not no_histories,
-            history_dir=out / "histories",  # each worker writes its hazards' histories (nothing large comes back)
-            fidelity=fidelity,
-            fidelity_wind_duration=fidelity_wind_duration,
-        )
-        n_steps = study_steps(config)  # one per simulation, sensitivity re-runs included
-        if fidelity:
-            from vfcc.study.runner import fidelity_config
-            from vfcc.study.sensitivity import fidelity_tasks
+        # the figure helper starts first: it imports matplotlib while this process imports the study
+        with FigureRenderer(STUDY_FIGURE_PROCESSES, formats, FIGURE_DPI) as renderer:
+            from vfcc.outputs import RunManifest, check_output_dir, config_hash, files_under
+            from vfcc.study.executor import STUDY_EXECUTOR, check_executor
+            from vfcc.study.report import ReportFigures, study_records, study_verdict, write_report
+            from vfcc.study.runner import StudyConfig, run_study, study_steps
 
-            n_steps += len(fidelity_tasks(fidelity_config(config)))
-        manifest = RunManifest.begin(
-            out, command="vfcc reproduce", config_hash=config_hash(settings), force=force, field="--out",
-            force_name="--force", resume=False, managed=REPORT_FILES,
-        )  # fmt: skip
-        t0 = time.perf_counter()
-        with study_figures(formats) as figures:  # figures drawn beside the study as their data come
+            where = check_executor(executor, field="--executor")
+            buildings = ("sac9", "sac20") if building == "both" else (building,)
+            check_output_dir(out, field="--out", inputs=[records])
+            settings = {
+                "buildings": buildings, "records": None if records is None else str(records.resolve()),
+                "parameters": parameters, "scaling": scaling, "wind_duration": wind_duration,
+                "record_duration": record_duration, "histories": not no_histories,
+            }  # fmt: skip
+            if fidelity:  # additive: the hash of a run without --fidelity is unchanged
+                settings.update({"fidelity": True, "fidelity_wind_duration": fidelity_wind_duration})
+            if control:  # additive, like --fidelity
+                settings["control"] = True
+            config = StudyConfig(
+                buildings=buildings,
+                record_dir=records,
+                parameters=parameters,  # type: ignore[arg-type]
+                scaling=scaling,  # type: ignore[arg-type]
+                wind_duration=wind_duration,
+                record_duration=record_duration,
+                save_histories=not no_histories,
+                history_dir=out / "histories",  # each worker writes its hazards' histories (nothing large comes back)
+                fidelity=fidelity,
+                fidelity_wind_duration=fidelity_wind_duration,
+            )
+            n_steps = study_steps(config)  # one per simulation, sensitivity re-runs included
+            if fidelity:
+                from vfcc.study.runner import fidelity_config
+                from vfcc.study.sensitivity import fidelity_tasks
+
+                n_steps += len(fidelity_tasks(fidelity_config(config)))
+            manifest = RunManifest.begin(
+                out, command="vfcc reproduce", config_hash=config_hash(settings), force=force, field="--out",
+                force_name="--force", resume=False, managed=REPORT_FILES,
+            )  # fmt: skip
+            t0 = time.perf_counter()
+            figures = ReportFigures(renderer)  # figures drawn beside the study as their data come
             with progress_bar(total=n_steps, disable=json_output) as tick:
                 n_workers = workers if workers is not None else (os.cpu_count() or 1)
                 chosen: dict[str, Any] = {} if where == STUDY_EXECUTOR else {"executor": where}  # default: run_study's

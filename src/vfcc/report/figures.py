@@ -6,32 +6,17 @@ in %, displacements in m (mm for the device loops of Figure 2), forces in kN, ti
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from vfcc.errors import InvalidInputError
+from .drawing import figure_bytes
+from .render import FIGURE_DPI, FIGURE_FORMATS, check_formats
 
-from .html import FIGURE_DPI
-from .render import figure_bytes
-
-#: Formats ``--figure-format`` accepts (PNG is always written: the HTML report embeds it).
-FIGURE_FORMATS: tuple[str, ...] = ("png", "pdf", "svg")
-
-
-def check_formats(formats: Iterable[str]) -> tuple[str, ...]:
-    """Validated, de-duplicated formats with ``png`` first."""
-    out = ["png"]
-    for f in formats:
-        name = str(f).lower().lstrip(".")
-        if name not in FIGURE_FORMATS:
-            raise InvalidInputError("figure_format", f, " | ".join(FIGURE_FORMATS))
-        if name not in out:
-            out.append(name)
-    return tuple(out)
+__all__ = ["FIGURE_FORMATS", "check_formats", "integer_ticks", "save_figure", "write_figure_files"]
 
 
 def save_figure(fig: Figure, stem: str | Path, formats: Sequence[str] = ("png",)) -> list[Path]:
@@ -40,7 +25,7 @@ def save_figure(fig: Figure, stem: str | Path, formats: Sequence[str] = ("png",)
 
 
 def write_figure_files(images: Mapping[str, bytes], stem: str | Path) -> list[Path]:
-    """Write each ``{format: bytes}`` of :func:`vfcc.report.render.figure_bytes` as ``stem.<format>``."""
+    """Write each ``{format: bytes}`` of :func:`vfcc.report.drawing.figure_bytes` as ``stem.<format>``."""
     base = Path(stem)
     paths = []
     for fmt, data in images.items():

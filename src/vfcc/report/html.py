@@ -13,6 +13,8 @@ from pathlib import Path
 import pandas as pd
 from matplotlib.figure import Figure
 
+from .render import FIGURE_DPI
+
 _STYLE = """
 body { font-family: -apple-system, Segoe UI, Helvetica, Arial, sans-serif; max-width: 1100px;
        margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }
@@ -37,10 +39,6 @@ table.meta { font-size: 0.85em; margin: 0.3em 0 1em; }
 details { margin: 0.5em 0; } summary { cursor: pointer; font-weight: 600; }
 .sha { font-family: monospace; font-size: 0.85em; word-break: break-all; }
 """
-
-
-#: Resolution of every PNG figure vfcc writes [dots per inch] (publication grade).
-FIGURE_DPI = 300
 
 
 def figure_png(fig: Figure, *, dpi: int = FIGURE_DPI) -> bytes:

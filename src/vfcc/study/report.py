@@ -28,10 +28,17 @@ from matplotlib.figure import Figure
 
 from vfcc import G
 from vfcc.errors import InvalidInputError
-from vfcc.report.figures import check_formats, integer_ticks, write_figure_files
-from vfcc.report.html import FIGURE_DPI, HtmlReport
+from vfcc.report.figures import integer_ticks, write_figure_files
+from vfcc.report.html import HtmlReport
 from vfcc.report.provenance import Provenance, RecordFile
-from vfcc.report.render import FIGURE_PROCESSES, FigureRenderer, check_processes
+from vfcc.report.render import (
+    FIGURE_DPI,
+    FIGURE_PROCESSES,
+    STUDY_FIGURE_PROCESSES,
+    FigureRenderer,
+    check_formats,
+    check_processes,
+)
 from vfcc.report.sections import (
     Assumption,
     SubstitutedRow,
@@ -437,7 +444,7 @@ def write_report(
         :data:`vfcc.report.render.FIGURE_PROCESSES` by default). The files are the same either way.
     renderer:
         A :class:`~vfcc.report.render.FigureRenderer` entered before (e.g. before the study, so that its
-        helpers start beside it), for ``figure_formats`` at :data:`vfcc.report.html.FIGURE_DPI` and
+        helpers start beside it), for ``figure_formats`` at :data:`vfcc.report.render.FIGURE_DPI` and
         with no figures yet, or a :class:`ReportFigures` of it that drew figures beside the study
         (``run_study(on_partial=figures.update)``); it draws the figures instead of ``figure_processes``
         new helpers. The caller leaves the renderer's context (after this returns or raises).
@@ -641,12 +648,6 @@ def _same(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
     return len(a) == len(b) and all(x is y for x, y in zip(a, b, strict=True))
 
 
-#: Helper processes that draw the report's figures beside the study (:func:`study_figures`; ASSUMED: one,
-#: since the study's threads use both cores and the calling process draws too once the study is done; each
-#: helper holds ≈ 80–180 MB, see ``benchmarks/README.md``, "Figures").
-STUDY_FIGURE_PROCESSES = 1
-
-
 @contextlib.contextmanager
 def study_figures(
     figure_formats: Sequence[str] = ("png",), processes: int = STUDY_FIGURE_PROCESSES
@@ -685,7 +686,7 @@ class ReportFigures:
     ----------
     renderer:
         An entered :class:`~vfcc.report.render.FigureRenderer` with no figures yet, for the report's
-        formats at :data:`vfcc.report.html.FIGURE_DPI`.
+        formats at :data:`vfcc.report.render.FIGURE_DPI`.
     """
 
     def __init__(self, renderer: FigureRenderer) -> None:
