@@ -88,6 +88,50 @@ class RecordFormatError(VfccError, ValueError):
         super().__init__(f"{where}: {message}")
 
 
+class HelperProcessError(VfccError, RuntimeError):
+    """A helper process (figures, histories) ended before its work was done: killed, e.g. by the system when
+    it ran short of memory, or crashed.
+
+    Attributes
+    ----------
+    task:
+        What the helper was doing, e.g. ``"drawing figure 'figure5_spectra_sac9'"``.
+    pid:
+        Its process id.
+    returncode:
+        Its exit status (negative: the number of the signal that ended it; None: not known).
+    hint:
+        What to do, or None.
+    """
+
+    def __init__(self, task: str, pid: int, returncode: int | None, hint: str | None = None) -> None:
+        self.task = task
+        self.pid = pid
+        self.returncode = returncode
+        self.hint = hint
+        message = f"the helper process {task} stopped (process {pid}, {_how_it_ended(returncode)})"
+        if hint:
+            message += f"; {hint}"
+        super().__init__(message)
+
+
+def _how_it_ended(returncode: int | None) -> str:
+    """A process' exit status in words (``subprocess.Popen.returncode``)."""
+    import signal
+
+    if returncode is None:
+        return "its pipe closed"
+    if returncode >= 0:
+        return f"exit status {returncode}"
+    try:
+        name = signal.Signals(-returncode).name
+    except ValueError:
+        name = "an unknown signal"
+    killed = -returncode == getattr(signal, "SIGKILL", 9)
+    oom = ": killed, e.g. by the system when it ran short of memory" if killed else ""
+    return f"signal {-returncode}, {name}{oom}"
+
+
 class SimulationError(VfccError, RuntimeError):
     """A simulation diverged or produced non-finite values."""
 

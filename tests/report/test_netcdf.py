@@ -109,6 +109,20 @@ def test_history_writer_errors_surface_and_leave_no_file(blast_history: xr.Datas
         HistoryWriter().submit(blast_history, tmp_path / "x.nc")
 
 
+def test_a_killed_history_writer_is_a_typed_error_naming_the_file(blast_history: xr.Dataset, tmp_path: Path) -> None:
+    from vfcc.errors import HelperProcessError
+    from vfcc.report.netcdf import PARTIAL_SUFFIX, HistoryWriter
+
+    with pytest.raises(HelperProcessError) as info:
+        with HistoryWriter() as writer:
+            assert writer._helper is not None
+            writer._helper.kill()  # e.g. by the system, short of memory
+            writer.submit(blast_history, tmp_path / "gone.nc")
+    assert (info.value.task, info.value.returncode) == ("writing gone.nc", -9)
+    assert "the helper process writing gone.nc stopped" in str(info.value) and "signal 9" in str(info.value)
+    assert not list(tmp_path.glob("*.nc")) and not list(tmp_path.glob(f"*{PARTIAL_SUFFIX}"))
+
+
 def test_an_interrupted_history_writer_leaves_only_whole_files(blast_history: xr.Dataset, tmp_path: Path) -> None:
     """Ctrl-C while files are queued: the helper stops at once; every .nc left is a whole history."""
     from vfcc.report.netcdf import HistoryWriter

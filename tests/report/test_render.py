@@ -144,6 +144,24 @@ def test_a_killed_helper_is_a_clear_error() -> None:
     assert not _helpers_alive()
 
 
+def test_a_helper_killed_while_drawing_is_a_typed_error_naming_the_figure_and_the_signal() -> None:
+    from vfcc.errors import HelperProcessError
+
+    with FigureRenderer(1, ("png",), 100) as renderer:
+        renderer.check_helpers()  # alive
+        (pid,) = _helpers_alive()
+        os.kill(pid, 9)
+        renderer.submit("figure_z", Figure(figsize=(2, 1.5)))
+        with pytest.raises(HelperProcessError) as stopped:
+            list(renderer.results())
+        with pytest.raises(HelperProcessError, match=f"drawing figures stopped \\(process {pid}, signal 9"):
+            renderer.check_helpers()
+    assert (stopped.value.task, stopped.value.pid, stopped.value.returncode) == ("drawing figure 'figure_z'", pid, -9)
+    assert str(stopped.value) == (f"the helper process drawing figure 'figure_z' stopped (process {pid}, signal 9, "
+                                  "SIGKILL: killed, e.g. by the system when it ran short of memory)")  # fmt: skip
+    assert not _helpers_alive()
+
+
 def test_cached_font_metrics_lay_out_text_as_matplotlib_does() -> None:
     """The renderer's cached line metrics give matplotlib's own text layout (its renderer has no such cache)."""
     from matplotlib.backends.backend_agg import RendererAgg

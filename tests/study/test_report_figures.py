@@ -175,21 +175,36 @@ def test_ctrl_c_during_the_study_stops_the_helpers_and_writes_no_report(
     assert json.loads((tmp_path / "MANIFEST.json").read_text())["status"] == "partial"
 
 
-def test_a_helper_failing_during_the_study_fails_the_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_helper_killed_during_the_study_is_a_clear_error_and_writes_no_report(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     import vfcc.study.report
 
     helpers = _helpers_seen(monkeypatch)
     update = vfcc.study.report.ReportFigures.update
+    killed: list[int] = []
 
     def kill_first(self: ReportFigures, partial: StudyResult, *, final: bool = False) -> None:
         for helper in self.renderer._helpers:
-            helper.kill()  # e.g. out of memory while the study runs
+            helper.kill()  # e.g. by the system, short of memory, while the study runs
+            helper.wait()  # (ended: the study stops at this partial result, not at the report)
+            killed.append(helper.pid)
         update(self, partial, final=final)
 
     monkeypatch.setattr(vfcc.study.report.ReportFigures, "update", kill_first)
-    run = CliRunner().invoke(app, [*REPRODUCE, "--out", str(tmp_path)])
-    assert run.exit_code != 0 and isinstance(run.exception, RuntimeError)
-    assert "stopped" in str(run.exception)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("the user's own file")  # (a folder with other files needs --force)
+    run = CliRunner().invoke(app, [*REPRODUCE, "--out", str(out), "--force"])
+    assert run.exit_code == 3, run.output  # a run that could not finish (vfcc.cli._common.exit_code_of)
+    assert run.stdout == "" and "Traceback" not in run.stderr, run.output  # (the progress bar, then one line)
+    message = run.stderr.strip().splitlines()[-1].removeprefix("error: ")
+    assert re.fullmatch(rf"the helper process drawing figures stopped \(process {killed[0]}, signal 9, "
+                        r"SIGKILL: killed, e\.g\. by the system when it ran short of memory\); no report was written "
+                        r"and the folder is marked partial \(MANIFEST\.json\): rerun the same command .*--workers.*",
+                        message), message  # fmt: skip
     assert helpers and all(h.poll() is not None for h in helpers)  # type: ignore[attr-defined]
-    assert not (tmp_path / "report.html").exists()
-    assert json.loads((tmp_path / "MANIFEST.json").read_text())["status"] == "partial"
+    assert not (out / "report.html").exists() and not list((out / "figures").glob("*"))
+    assert json.loads((out / "MANIFEST.json").read_text())["status"] == "partial"
+    assert (out / "notes.txt").read_text() == "the user's own file"
+

@@ -29,7 +29,7 @@ from typing import Any
 
 import typer
 
-from vfcc.errors import SimulationError, VfccError
+from vfcc.errors import HelperProcessError, SimulationError, VfccError
 
 try:  # typer >= 0.20 ships its own copy of click; its context and exceptions live there
     from typer import _click as click
@@ -115,8 +115,9 @@ def json_requested(ctx: click.Context | None = None) -> bool:
 
 
 def exit_code_of(exc: BaseException) -> int:
-    """The exit code of a vfcc error: 3 for a run that is not valid, 2 for bad input."""
-    return EXIT_INVALID_RUN if isinstance(exc, SimulationError) else EXIT_BAD_INPUT
+    """The exit code of a vfcc error: 3 for a run that is not valid or could not finish (a helper process
+    stopped), 2 for bad input."""
+    return EXIT_INVALID_RUN if isinstance(exc, SimulationError | HelperProcessError) else EXIT_BAD_INPUT
 
 
 def fail(exc: BaseException, code: int) -> None:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -16,6 +18,20 @@ BuildingChoice = Literal["sac9", "sac20", "both"]
 #: Files ``vfcc reproduce`` writes into its folder (removed before a clean rerun: no stale report).
 REPORT_FILES = ("report.html", "tables/*", "figures/*", "histories/*")
 INTERRUPTED = "interrupted: the folder is marked partial (MANIFEST.json); rerun the same command to start it again"
+#: What to do when a figure helper stopped (the error names the helper, its figure and how it ended).
+HELPER_STOPPED = ("no report was written and the folder is marked partial (MANIFEST.json): rerun the same command "
+                  "(if the system was short of memory, with fewer --workers or other programs closed)")  # fmt: skip
+
+
+@contextlib.contextmanager
+def _helper_stopped_hint() -> Iterator[None]:
+    """A :class:`~vfcc.errors.HelperProcessError` raised inside, with :data:`HELPER_STOPPED` as its hint."""
+    from vfcc.errors import HelperProcessError
+
+    try:
+        yield
+    except HelperProcessError as exc:
+        raise HelperProcessError(exc.task, exc.pid, exc.returncode, hint=HELPER_STOPPED) from exc
 
 
 def reproduce_command(
@@ -98,7 +114,7 @@ def reproduce_command(
             raise InvalidInputError("--building", building, "sac9, sac20 or both")
         formats = check_formats(figure_format or ())
         # the figure helper starts first: it imports matplotlib while this process imports the study
-        with FigureRenderer(STUDY_FIGURE_PROCESSES, formats, FIGURE_DPI) as renderer:
+        with _helper_stopped_hint(), FigureRenderer(STUDY_FIGURE_PROCESSES, formats, FIGURE_DPI) as renderer:
             from vfcc.outputs import RunManifest, check_output_dir, config_hash, files_under
             from vfcc.study.executor import STUDY_EXECUTOR, check_executor
             from vfcc.study.report import ReportFigures, study_records, study_verdict, write_report

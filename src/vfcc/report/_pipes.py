@@ -14,8 +14,12 @@ import subprocess
 from collections.abc import Sequence
 from typing import IO, Any
 
+from vfcc.errors import HelperProcessError
+
 #: Bytes of one number of a message's header.
 _WORD = 8
+#: Seconds a helper whose pipe closed is given to end, for its exit status in the error (it is dying).
+EXIT_WAIT = 5.0
 
 
 def pack(obj: object) -> list[bytes | memoryview]:
@@ -63,6 +67,14 @@ def receive(stream: IO[bytes]) -> Any:
     data = _read_exactly(stream, size)
     sizes = [int.from_bytes(lengths[i * _WORD:(i + 1) * _WORD], "little") for i in range(count)]
     return pickle.loads(data, buffers=[_read_exactly(stream, n) for n in sizes])
+
+
+def stopped(helper: subprocess.Popen[bytes], task: str) -> HelperProcessError:
+    """The error of ``helper``, whose pipe closed while it was doing ``task`` (it ended: killed, out of
+    memory, crashed), with its exit status once it has ended (waiting at most :data:`EXIT_WAIT` s)."""
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        helper.wait(EXIT_WAIT)
+    return HelperProcessError(task, helper.pid, helper.returncode)
 
 
 def close(helper: subprocess.Popen[bytes]) -> None:

@@ -35,9 +35,9 @@ import numpy as np
 
 from vfcc._validation import positive_float
 from vfcc._version import __version__
-from vfcc.errors import InvalidInputError
+from vfcc.errors import HelperProcessError, InvalidInputError
 
-from ._pipes import close, pack, receive, send, write
+from ._pipes import close, pack, receive, send, stopped, write
 from .provenance import Provenance
 
 if TYPE_CHECKING:
@@ -443,9 +443,8 @@ class HistoryWriter:
             try:
                 write(helper.stdin, frames)
                 status, value = receive(helper.stdout)
-            except (OSError, EOFError) as exc:
-                self._errors.append(RuntimeError(f"the helper process writing {path.name} stopped "
-                                                 f"(killed, out of memory?): {exc}"))  # fmt: skip
+            except (OSError, EOFError):  # it ended (killed, out of memory, crashed)
+                self._errors.append(stopped(helper, f"writing {path.name}"))
                 continue
             except Exception as exc:  # a reply that does not unpickle: the run fails, the thread goes on
                 self._errors.append(exc)
@@ -461,6 +460,8 @@ class HistoryWriter:
 
         Raises
         ------
+        HelperProcessError
+            The helper stopped before it wrote an earlier file (killed, out of memory, crashed).
         RuntimeError
             An earlier file failed (the helper's error is the cause), or the writer is not started.
         """
@@ -474,6 +475,8 @@ class HistoryWriter:
     def _raise_errors(self) -> None:
         if self._errors:
             first = self._errors[0]
+            if isinstance(first, HelperProcessError):
+                raise first
             raise RuntimeError(f"a history file could not be written: {first}") from first
 
     def __exit__(

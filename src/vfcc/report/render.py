@@ -31,9 +31,9 @@ from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
 
-from vfcc.errors import InvalidInputError
+from vfcc.errors import HelperProcessError, InvalidInputError
 
-from ._pipes import close, receive, send
+from ._pipes import close, receive, send, stopped
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -53,7 +53,7 @@ if TYPE_CHECKING:
 __all__ = [
     "FIGURE_DPI", "FIGURE_FORMATS", "FIGURE_PROCESSES", "MAX_FIGURE_PROCESSES", "PNG_COMPRESS_LEVEL",
     "PNG_DEFLATE_LEVEL", "PNG_ROW_FILTER", "STUDY_FIGURE_PROCESSES", "CachingRendererAgg", "FigureRenderer",
-    "HelperStopped", "OpaqueAggCanvas", "check_formats", "check_processes", "figure_bytes", "png_file", "serve",
+    "OpaqueAggCanvas", "check_formats", "check_processes", "figure_bytes", "png_file", "serve",
     "warm_up",
 ]  # fmt: skip
 
@@ -97,10 +97,6 @@ def check_formats(formats: Iterable[str]) -> tuple[str, ...]:
     return tuple(out)
 
 
-class HelperStopped(RuntimeError):
-    """A helper process ended before it sent a figure back (killed, out of memory)."""
-
-
 def check_processes(processes: object, *, field: str = "figure_processes") -> int:
     """``processes`` as an int in 0 … :data:`MAX_FIGURE_PROCESSES`, else :class:`InvalidInputError`."""
     if isinstance(processes, bool) or not isinstance(processes, int) or not 0 <= processes <= MAX_FIGURE_PROCESSES:
@@ -138,7 +134,7 @@ class FigureRenderer:
         self.dpi = dpi
         self._helpers: list[subprocess.Popen[bytes]] = []
         self._threads: list[threading.Thread] = []
-        self._queue: queue.Queue[tuple[bytes, Future[dict[str, bytes]]] | None] = queue.Queue()
+        self._queue: queue.Queue[tuple[str, bytes, Future[dict[str, bytes]]] | None] = queue.Queue()
         self._jobs: list[tuple[str, Future[dict[str, bytes]] | dict[str, bytes]]] = []
         self._drawn_here: set[int] = set()  # ids of the futures that results(draw_here=True) drew here
 
@@ -168,14 +164,14 @@ class FigureRenderer:
         """Thread: send the queued figures to ``helper`` one at a time and set their futures."""
         assert helper.stdin is not None and helper.stdout is not None
         while (job := self._queue.get()) is not None:
-            blob, future = job
+            name, blob, future = job
             if not future.set_running_or_notify_cancel():
                 continue
             try:
                 send(helper.stdin, (blob, self.formats, self.dpi))
                 status, value = receive(helper.stdout)
-            except (OSError, EOFError) as exc:
-                future.set_exception(HelperStopped(f"helper process {helper.pid} stopped: {exc}"))
+            except (OSError, EOFError):  # it ended (killed, out of memory, crashed)
+                future.set_exception(stopped(helper, f"drawing figure {name!r}"))
                 continue
             if status == "ok":
                 future.set_result(value)
@@ -201,6 +197,13 @@ class FigureRenderer:
             close(helper)
         self._helpers, self._threads = [], []
 
+    def check_helpers(self) -> None:
+        """HelperProcessError when a helper has ended before leaving the context (killed, out of memory):
+        e.g. to stop a long computation whose figures it was to draw, rather than finish it in vain."""
+        for helper in self._helpers:
+            if helper.poll() is not None:
+                raise HelperProcessError("drawing figures", helper.pid, helper.returncode)
+
     def submit(self, name: str, fig: Figure) -> None:
         """Queue ``fig`` under ``name`` (rendered at once when there are no helper processes)."""
         if not self._helpers:
@@ -209,7 +212,7 @@ class FigureRenderer:
             self._jobs.append((name, figure_bytes(fig, self.formats, self.dpi)))
             return
         future: Future[dict[str, bytes]] = Future()
-        self._queue.put((pickle.dumps(fig, protocol=pickle.HIGHEST_PROTOCOL), future))
+        self._queue.put((name, pickle.dumps(fig, protocol=pickle.HIGHEST_PROTOCOL), future))
         self._jobs.append((name, future))
 
     def results(self, *, draw_here: bool = False) -> Iterator[tuple[str, dict[str, bytes]]]:
@@ -223,9 +226,10 @@ class FigureRenderer:
 
         Raises
         ------
+        HelperProcessError
+            The helper drawing a figure stopped before it sent it back (killed, out of memory, crashed).
         RuntimeError
-            A figure failed in its helper or here (the error, with the helper's traceback, is the cause)
-            or a helper stopped.
+            A figure failed in its helper or here (the error, with the helper's traceback, is the cause).
         """
         for name, job in self._jobs:
             if isinstance(job, dict):
@@ -235,9 +239,8 @@ class FigureRenderer:
                 pass
             try:
                 yield name, job.result()
-            except HelperStopped as exc:
-                why = f"the helper process drawing figure {name!r} stopped (killed, out of memory?)"
-                raise RuntimeError(why) from exc
+            except HelperProcessError:
+                raise
             except Exception as exc:
                 where = "in this process" if id(job) in self._drawn_here else "in its helper process"
                 raise RuntimeError(f"figure {name!r} could not be drawn {where}: {exc}") from exc
@@ -251,7 +254,7 @@ class FigureRenderer:
         if job is None:  # (only queued when leaving the context) leave it for a helper's thread
             self._queue.put(None)
             return False
-        blob, future = job
+        _, blob, future = job
         if future.set_running_or_notify_cancel():
             from .drawing import figure_bytes
 

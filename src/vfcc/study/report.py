@@ -702,9 +702,12 @@ class ReportFigures:
         """Build and submit each figure whose data ``result`` holds and that is not submitted yet.
 
         ``final=False``: a partial result (errors building a figure are left to :func:`write_report`);
-        True: the study's result (every figure; errors are raised).
+        True: the study's result (every figure; errors are raised). Raises
+        :class:`~vfcc.errors.HelperProcessError` when a helper of the renderer has stopped (what it raises
+        in ``on_partial`` stops the study, which would otherwise end without its figures).
         """
         with self._lock:
+            self.renderer.check_helpers()
             for spec in _figure_specs(result, final=final):
                 if spec.stem in self.data:
                     continue
