@@ -23,8 +23,9 @@ Run on demand (not a test)::
 
 With ``--reproduce``, instead: ``python -m vfcc reproduce --records DIR --workers 2 --json`` of the reference
 and of this code, interleaved (``--repeats`` pairs): wall, CPU of the process tree, peak resident memory of
-the tree (psutil, every 50 ms), the study's runtime and the tail after it (``elapsed − runtime``: the report,
-whose figures this code draws partly beside the study), the figures' pixels and the tables compared.
+the tree (psutil, every 50 ms), the head before the study (``wall − elapsed``: start-up, imports, set-up of
+the folder), the study's runtime and the tail after it (``elapsed − runtime``: the report, whose figures this
+code draws partly beside the study), the figures' pixels and the tables compared.
 Writes ``results/bench_figures_reproduce.json``.
 
 Writes ``results/bench_figures.json``.
@@ -130,6 +131,7 @@ def measure_reproduce(src: Path, records: str, out: Path) -> dict[str, float]:
     summary = json.loads(stdout[stdout.index("{"):])
     return {"wall": wall, "cpu": after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime,
             "peak_rss_MB": peak / 1e6, "runtime": summary["runtime"], "tail": summary["elapsed"] - summary["runtime"],
+            "head": wall - summary["elapsed"],
             "load": load, "load_after": os.getloadavg()[0]}  # fmt: skip
 
 
@@ -144,7 +146,7 @@ def reproduce_main(args: argparse.Namespace, record: Any) -> None:
             for label, src in sides:
                 m = measure_reproduce(src, args.records, Path(tmp) / f"{label}{i}")
                 runs[label].append(m)
-                for key in ("wall", "cpu", "tail"):
+                for key in ("wall", "cpu", "head", "tail"):
                     record.time(f"reproduce {label} {key}", m[key])
                 print(f"{label} #{i + 1}: " + ", ".join(f"{k} {v:.1f}" for k, v in m.items()), flush=True)
         if args.reference_src:
@@ -155,10 +157,10 @@ def reproduce_main(args: argparse.Namespace, record: Any) -> None:
             print(f"figures: {json.dumps(same)}\ntables: {json.dumps(tables)}")
     record.result("runs", runs)
     if args.reference_src:
-        best = {label: {k: min(m[k] for m in ms) for k in ("wall", "cpu", "tail", "peak_rss_MB")}
+        best = {label: {k: min(m[k] for m in ms) for k in ("wall", "cpu", "head", "tail", "peak_rss_MB")}
                 for label, ms in runs.items()}  # fmt: skip
         record.result("best", best)
-        for key in ("wall", "cpu", "tail"):
+        for key in ("wall", "cpu", "head", "tail"):
             record.ratio(f"vfcc reproduce {key}: reference / this", best["reference"][key] / best["this"][key])
             print(f"{key}: reference / this = {best['reference'][key] / best['this'][key]:.2f}")
     record.write()
