@@ -127,7 +127,8 @@ def measure_reproduce(src: Path, records: str, out: Path) -> dict[str, float]:
     stdout, stderr = proc.communicate()
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode not in (0, 1):  # (1: a finding of the paper that does not hold)
-        raise SystemExit(f"vfcc reproduce on {src} failed:\n{stderr[-3000:]}")
+        why = f"{stderr[-3000:]}{stdout[-3000:]}"  # (under --json an error is printed on stdout)
+        raise SystemExit(f"vfcc reproduce on {src} failed (exit status {proc.returncode}):\n{why}")
     summary = json.loads(stdout[stdout.index("{"):])
     return {"wall": wall, "cpu": after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime,
             "peak_rss_MB": peak / 1e6, "runtime": summary["runtime"], "tail": summary["elapsed"] - summary["runtime"],
