@@ -41,6 +41,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -106,11 +107,12 @@ def _child(src: Path, *args: str) -> str:
     return proc.stdout.strip().splitlines()[-1]
 
 
-def measure_reproduce(src: Path, records: str, out: Path) -> dict[str, float]:
-    """Wall, tree CPU [s], peak tree RSS [MB], study runtime and tail [s] of one ``vfcc reproduce`` of ``src``."""
+def measure_reproduce(src: Path, records: str, out: Path, extra: Sequence[str] = ()) -> dict[str, float]:
+    """Wall, tree CPU [s], peak tree RSS [MB], study runtime, head and tail [s] of one ``vfcc reproduce`` of
+    ``src`` (``extra``: more of its options)."""
     import psutil
 
-    cmd = [sys.executable, "-m", "vfcc", "reproduce", "--out", str(out), "--workers", "2", "--json"]
+    cmd = [sys.executable, "-m", "vfcc", "reproduce", "--out", str(out), "--workers", "2", "--json", *extra]
     cmd += [] if records == "none" else ["--records", records]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     load, t0 = os.getloadavg()[0], time.perf_counter()
@@ -145,7 +147,7 @@ def reproduce_main(args: argparse.Namespace, record: Any) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeats):
             for label, src in sides:
-                m = measure_reproduce(src, args.records, Path(tmp) / f"{label}{i}")
+                m = measure_reproduce(src, args.records, Path(tmp) / f"{label}{i}", args.reproduce_args.split())
                 runs[label].append(m)
                 for key in ("wall", "cpu", "head", "tail"):
                     record.time(f"reproduce {label} {key}", m[key])
@@ -157,6 +159,7 @@ def reproduce_main(args: argparse.Namespace, record: Any) -> None:
             record.result("tables of 'this' vs 'reference'", tables)
             print(f"figures: {json.dumps(same)}\ntables: {json.dumps(tables)}")
     record.result("runs", runs)
+    record.result("reproduce args", args.reproduce_args)
     if args.reference_src:
         best = {label: {k: min(m[k] for m in ms) for k in ("wall", "cpu", "head", "tail", "peak_rss_MB")}
                 for label, ms in runs.items()}  # fmt: skip
@@ -196,6 +199,9 @@ def main() -> None:
     parser.add_argument("--result", type=Path, default=Path(tempfile.gettempdir()) / "vfcc_bench_figures.pkl",
                         help="pickled study result (built once, then reused)")  # fmt: skip
     parser.add_argument("--reproduce", action="store_true", help="time `vfcc reproduce` of both trees instead")
+    parser.add_argument("--reproduce-args", default="", help="more options of `vfcc reproduce`, e.g. a short study "
+                        "('--building sac9 --wind-duration 2 --record-duration 2 --no-histories': its head and "
+                        "figures weigh more)")  # fmt: skip
     args = parser.parse_args()
     if args.reproduce:
         reproduce_main(args, Record("bench_figures_reproduce", "vfcc reproduce, reference vs this: wall, CPU, peak "
