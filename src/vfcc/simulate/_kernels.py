@@ -512,19 +512,33 @@ def nonlinear_kernel(
             w_cur, w_next = w_next, w_cur
 
 
+#: Lanes (nodes × records) that the device passes of :func:`nonlinear_kernel_lockstep` take at a time: the
+#: vector width of AVX-512 doubles. Fewer would leave the last lanes to the scalar remainder of the
+#: vectorised loops, whose round-off (fast-math) differs, so that a record's result would depend on its
+#: place in the group (MEASURED: sac9's 6 × 18 = 108 lanes moved a record by 3e-10 N).
+LANE_ALIGN = 8
+#: Rows of the lockstep products taken at a time (OpenBLAS's dgemm computes the rows of a partial block of 4
+#: in another order: MEASURED, sac9's controller read-out (6 × 54)·(54 × 18) moves rows 5–6 by round-off).
+ROW_ALIGN = 4
+
+
 def lockstep_group(n_rec: int) -> int:
     """Records advanced together by :func:`nonlinear_kernel_lockstep` in a batch of ``n_rec``.
 
     Larger groups load each coefficient of the step once for more records and give the device passes
-    longer lanes (``benchmarks/bench_batch.py`` times the loop with groups of 4, 8 and 16), but a batch
-    must still split into at least two groups to keep two threads busy. The group depends on the batch
-    size only, never on the thread count, so that a record's result does not depend on the threads.
+    longer lanes (``benchmarks/bench_batch.py`` times the loop with groups of 4, 8 and 16). A batch of
+    up to 8 records is one group (MEASURED 17 Dec, load 3, one thread, the study's six sac20 earthquake
+    records of 19 540 … 74 998 steps: one group of 6 took 0.90× (ON) and 0.85× (LQR) the CPU of the
+    records one at a time, groups of 4 + 2 took 1.14–1.16×; the study runs each batch on one thread); a
+    larger batch splits into groups of 8 or 16, so that it keeps two threads busy. The group depends on
+    the batch size only, never on the thread count, so that a record's result does not depend on the
+    threads.
     """
     if n_rec >= 32:
         return 16
-    if n_rec >= 16:
+    if n_rec > 8:
         return 8
-    return 4
+    return max(n_rec, 1)
 
 
 @njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
@@ -535,6 +549,9 @@ def nonlinear_kernel_lockstep(
     ctrl_t: FloatArray,
     u: FloatArray,
     s0: FloatArray,
+    n_steps: np.ndarray,
+    order: np.ndarray,
+    group: int,
     kind: int,
     lane_params: FloatArray,
     device_state: FloatArray,
@@ -549,7 +566,8 @@ def nonlinear_kernel_lockstep(
     commands: FloatArray,
     indents: FloatArray,
 ) -> None:  # pragma: no cover
-    """:func:`nonlinear_kernel` for groups of records advanced together (:func:`lockstep_group`).
+    """:func:`nonlinear_kernel` for groups of records advanced together (:func:`lockstep_group`), each
+    record for its own number of steps.
 
     The same step, the same device laws and controllers (all kinds but LQG), in physical coordinates.
     Per step the working vectors of a group are the rows of W (G × size) and the step is one
@@ -558,30 +576,42 @@ def nonlinear_kernel_lockstep(
     [Φ | Γ_f | G0 | G1]ᵀ with its rows at the working-vector positions of ``layout`` (nothing dropped),
     ``ctrl_t`` the dense read-out transposed (6n × nc, or 6n × 0 without one).
 
-    The device passes run once per step over the G·nc lanes of the group (lane g·nc + j is node j of
-    the group's record g): ``lane_nodes``, ``lane_params``, ``lane_bump``, ``lane_has_bump`` and
-    ``lane_limits`` are the node tables repeated G times along the nodes (G = ``lane_nodes.shape[1]``
-    / nc), and a controller state of r·nc values per record is held as r blocks of G·nc lanes. A short
-    last group's missing records are lanes at rest that are never stored. Each lane follows the
-    per-node arithmetic of the one-record loop, and each record's row of a product is computed the
-    same wherever it sits in its group, so the result of a record does not depend on the batch split
-    among threads; it differs from the one-record loop only by the summation order of the products.
+    The records run are ``order`` (indices into the batch), taken G = ``group`` at a time: row g of a group is
+    record ``order[g0 + g]``. Record b runs ``n_steps[b]`` steps (1 ≤ n_steps[b] ≤ nt): its outputs are
+    written for k < n_steps[b] only (the rest of its rows is not touched) and its ``device_state`` is
+    taken at the start of its own last step. Within a group the records must be ordered by
+    non-increasing ``n_steps`` (the caller sorts them): the records still running are then the first
+    rows of W, and the products and the device passes take only those rows (a finished record is not
+    paid for, except by the controller state lanes of MHF, which stay whole).
+
+    The device passes run once per step over the L lanes of the group (lane g·nc + j is node j of the
+    group's record g): ``lane_nodes``, ``lane_params``, ``lane_bump``, ``lane_has_bump`` and
+    ``lane_limits`` are the node tables repeated G times along the nodes and padded with lanes without
+    devices to L = a multiple of :data:`LANE_ALIGN` (``lane_nodes.shape[1]``), and a controller state of
+    r·nc values per record is held as r blocks of L lanes. The passes take whole multiples of
+    :data:`LANE_ALIGN` lanes, so that every lane is computed by the same (vector) code wherever its
+    record sits, and a dgemm row does not depend on the other rows: a record's result does not depend on
+    the batch, its order or the threads as long as the records of its group run (the products take
+    whole blocks of :data:`ROW_ALIGN` rows too). A short last group's
+    missing records are lanes at rest that are never stored. Each lane follows the per-node arithmetic
+    of the one-record loop; it differs from the one-record loop only by the summation order of the
+    products (dense dgemm rows instead of the column bands).
 
     Shapes as :func:`nonlinear_kernel` (``device_state`` too): u (B, nt, m), s0 (B, N); states (B, nt, N),
-    the rest (B, nt, nc).
+    the rest (B, nt, nc); n_steps (B,) int64, order (R,) int64.
     """
-    n_rec, nt, m = u.shape
+    m = u.shape[2]
     n_s = s0.shape[1]
     nc = forces.shape[2]
-    group = lane_nodes.shape[1] // nc
-    lanes = group * nc
+    lanes = lane_nodes.shape[1]
     state_pos, force_pos, u0_pos, u1_pos = layout
     n_q = ctrl_t.shape[1]
     n_cs = device_state.shape[1] - 3 * nc
-    w = np.zeros((group, step_t.shape[0]))
-    s = np.zeros((group, n_s))
-    q = np.zeros((group, nc))
-    q_lanes = q.reshape(lanes)
+    n_rows = -(-group // ROW_ALIGN) * ROW_ALIGN  # the rows of the products (those beyond the group stay 0)
+    w = np.zeros((n_rows, step_t.shape[0]))
+    s = np.zeros((n_rows, n_s))
+    q = np.zeros((max(n_rows, -(-lanes // nc)), nc))  # its flat view covers the padded lanes
+    q_lanes = q.reshape(q.size)
     xc = np.zeros(lanes)
     vc = np.zeros(lanes)
     command = np.zeros(lanes)
@@ -590,13 +620,19 @@ def nonlinear_kernel_lockstep(
     z = np.zeros(lanes)
     level = np.zeros(lanes)
     v_imp = np.zeros(lanes)
-    cstate = np.zeros(n_cs * group)
-    for b0 in range(0, n_rec, group):
-        ng = min(group, n_rec - b0)
+    cstate = np.zeros((n_cs // nc) * lanes)
+    level[group * nc :] = 1.0  # the padded lanes (no device): the unit level of their node arrays
+    rec = np.zeros(group, dtype=np.int64)
+    length = np.zeros(group, dtype=np.int64)  # steps of each lane (0: a missing record)
+    n_run = order.shape[0]
+    for r0 in range(0, n_run, group):
+        ng = min(group, n_run - r0)
         w[:] = 0.0
         s[:] = 0.0
         for g in range(group):  # every lane starts at rest (the missing records stay there)
-            dev = device_state[b0 + min(g, ng - 1)]
+            rec[g] = order[r0 + min(g, ng - 1)]
+            length[g] = n_steps[rec[g]] if g < ng else 0
+            dev = device_state[rec[g]]
             for j in range(nc):
                 z[g * nc + j] = dev[j] if g < ng else 0.0
                 level[g * nc + j] = dev[nc + j]
@@ -605,60 +641,74 @@ def nonlinear_kernel_lockstep(
                 for j in range(nc):
                     cstate[r * lanes + g * nc + j] = dev[3 * nc + r * nc + j] if g < ng else 0.0
         for g in range(ng):
+            b = rec[g]
             for i in range(n_s):
-                s[g, i] = s0[b0 + g, i]
-                w[g, state_pos[i]] = s0[b0 + g, i]
-            states[b0 + g, 0] = s0[b0 + g]
-        for k in range(nt):
+                s[g, i] = s0[b, i]
+                w[g, state_pos[i]] = s0[b, i]
+            states[b, 0] = s0[b]
+        active = ng  # lanes still running at step k: the first ones (non-increasing lengths)
+        for k in range(length[0]):
+            while active > 0 and length[active - 1] <= k:
+                active -= 1
+            # the rows the products and the lanes the device passes take: all of them while every record
+            # of the group runs (so that a record's rows do not depend on the group), then the running ones
+            rows = n_rows if active == ng else min(n_rows, -(-active // ROW_ALIGN) * ROW_ALIGN)
+            n_l = min(lanes, -(-min(rows, group) * nc // LANE_ALIGN) * LANE_ALIGN) if n_cs == 0 else lanes
             if n_q > 0:
-                np.dot(s, ctrl_t, q)
-            for g in range(group):
+                np.dot(s[:rows], ctrl_t, q[:rows])
+            for g in range(active):
                 for j in range(nc):
                     xc[g * nc + j] = s[g, read_index[j]]
                     vc[g * nc + j] = s[g, read_index[nc + j]]
-            if k == nt - 1:  # the state a continued run starts from
-                _store_lanes(z, level, v_imp, cstate, nc, ng, device_state[b0 : b0 + ng])
-            dkn.controller_commands(kind, q_lanes, vc, lane_nodes, lane_params, cstate, dt, command)
-            dkn.friction_pass(vc, command, lane_nodes, decay, dt, z, level, force)
-            dkn.bumper_pass(xc, vc, lane_bump, lane_has_bump, lane_limits, v_imp, force, indent)
-            for g in range(ng):
-                b = b0 + g
+            for g in range(active):  # the state a continued run starts from
+                if length[g] == k + 1:
+                    _store_lane(z, level, v_imp, cstate, nc, g, device_state[rec[g]])
+            dkn.controller_commands(kind, q_lanes[:n_l], vc[:n_l], lane_nodes, lane_params, cstate, dt,
+                                    command[:n_l])  # fmt: skip
+            dkn.friction_pass(vc[:n_l], command[:n_l], lane_nodes, decay, dt, z[:n_l], level[:n_l], force[:n_l])
+            dkn.bumper_pass(xc[:n_l], vc[:n_l], lane_bump, lane_has_bump, lane_limits, v_imp[:n_l], force[:n_l],
+                            indent[:n_l])  # fmt: skip
+            for g in range(active):
+                b = rec[g]
                 for j in range(nc):
                     commands[b, k, j] = command[g * nc + j]
                     forces[b, k, j] = force[g * nc + j]
                     indents[b, k, j] = indent[g * nc + j]
-            if k == nt - 1:
+            going = active  # lanes that take the step to k + 1
+            while going > 0 and length[going - 1] <= k + 1:
+                going -= 1
+            if going == 0:
                 break
-            for g in range(ng):
-                b = b0 + g
+            for g in range(going):
+                b = rec[g]
                 for j in range(nc):
                     w[g, force_pos[j]] = force[g * nc + j]
                 for c in range(m):
                     w[g, u0_pos[c]] = u[b, k, c]
                     w[g, u1_pos[c]] = u[b, k + 1, c]
-            np.dot(w, step_t, s)
-            for g in range(ng):
-                sn = states[b0 + g, k + 1]
+            rows = n_rows if going == ng else min(n_rows, -(-going // ROW_ALIGN) * ROW_ALIGN)
+            np.dot(w[:rows], step_t, s[:rows])
+            for g in range(going):
+                sn = states[rec[g], k + 1]
                 for i in range(n_s):
                     sn[i] = s[g, i]
                     w[g, state_pos[i]] = s[g, i]
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _store_lanes(
-    z: FloatArray, level: FloatArray, v_imp: FloatArray, cstate: FloatArray, nc: int, ng: int, out: FloatArray
+def _store_lane(
+    z: FloatArray, level: FloatArray, v_imp: FloatArray, cstate: FloatArray, nc: int, g: int, out: FloatArray
 ) -> None:  # pragma: no cover
-    """The lanes' device and controller states into the records' ``device_state`` rows (the inverse
-    of the lane layout of :func:`nonlinear_kernel_lockstep`)."""
+    """Lane group g's device and controller state into its record's ``device_state`` row ``out`` (the
+    inverse of the lane layout of :func:`nonlinear_kernel_lockstep`)."""
     lanes = z.shape[0]
-    for g in range(ng):
+    for j in range(nc):
+        out[j] = z[g * nc + j]
+        out[nc + j] = level[g * nc + j]
+        out[2 * nc + j] = v_imp[g * nc + j]
+    for r in range((out.shape[0] - 3 * nc) // nc):
         for j in range(nc):
-            out[g, j] = z[g * nc + j]
-            out[g, nc + j] = level[g * nc + j]
-            out[g, 2 * nc + j] = v_imp[g * nc + j]
-        for r in range((out.shape[1] - 3 * nc) // nc):
-            for j in range(nc):
-                out[g, 3 * nc + r * nc + j] = cstate[r * lanes + g * nc + j]
+            out[3 * nc + r * nc + j] = cstate[r * lanes + g * nc + j]
 
 
 # ---------------------------------------------------------------------------------------------------

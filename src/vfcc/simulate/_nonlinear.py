@@ -52,7 +52,7 @@ the trapezoidal rule on the exact states.
 from __future__ import annotations
 
 import weakref
-from collections.abc import Hashable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
 from typing import TypeVar
 
@@ -379,6 +379,7 @@ def simulate_devices_compiled(
     device_state: FloatArray | None = None,
     noise: FloatArray | None = None,
     columns: np.ndarray | None = None,
+    n_steps: np.ndarray | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """States (B, nt, 6n), device forces, commands and bumper indentations (B, nt, 2n), compiled.
 
@@ -402,11 +403,19 @@ def simulate_devices_compiled(
 
     ``columns`` (increasing indices into u = [a_g, p_w, p_b], as :func:`vfcc.simulate.response.batch_loads`
     gives them) says that ``inputs`` (B, nt, m) holds only those columns (no scan, no copy).
+
+    ``n_steps`` (B,) (default: nt for every record): record b runs its first ``n_steps[b]`` steps only,
+    as its own run of that length would (no free vibration after its end): its outputs beyond are NaN
+    and its ``device_state`` is taken at the start of its own last step. In lockstep the records are
+    sorted by length, a group's finished records drop out of its products, and the longest record of a
+    group continues alone in the one-record loop once the others have ended (:func:`_run_lockstep`).
     """
     _check(model, devices, controller)
     n, nc = model.n, model.n_nodes
     n_s = 6 * n
     n_rec, nt, _ = inputs.shape
+    lengths = _record_steps(n_steps, n_rec, nt)
+    uniform = bool(np.all(lengths == nt))
     lugre, has_l, bump, has_b = _device_tables(devices)
     if columns is None:
         active = np.any(inputs != 0.0, axis=(0, 1))
@@ -444,59 +453,128 @@ def simulate_devices_compiled(
         lockstep = n_rec > 1 and form is None and not lqg
     if lockstep and (form is not None or lqg):
         raise InvalidInputError("lockstep", lockstep, "False with modal coordinates or an LQG estimator")
-    if lockstep:
-        _run_lockstep(maps, controller, (u, s0, params, device_state, discrete.dt, threads),
-                      (nodes, decay, bump, has_b, limits), (states, forces, commands, indents))  # fmt: skip
-        return states, forces, commands, indents
 
-    def run(b0: int, b1: int) -> None:
+    def one_record(b0: int, b1: int, k0: int, k1: int, start: FloatArray) -> None:
+        """Records b0 … b1 − 1 over steps k0 … k1 − 1 from the loop states ``start`` (b1 − b0, N)."""
         _kernels.nonlinear_kernel(
             maps.step.arrays(), maps.row_state, maps.layout, maps.read_index, maps.read.arrays(), ctrl.arrays(),
-            u[b0:b1], maps.load_t, s0[b0:b1], controller.code, params, device_state[b0:b1],
-            est.phi, est.gamma, meas.arrays(), est.noise[b0:b1], 4 * n,
+            u[b0:b1, k0:k1], maps.load_t, start, controller.code, params, device_state[b0:b1],
+            est.phi, est.gamma, meas.arrays(), est.noise[b0:b1, k0:k1], 4 * n,
             nodes, decay, bump, has_b, limits, discrete.dt,
-            states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
+            states[b0:b1, k0:k1], forces[b0:b1, k0:k1], commands[b0:b1, k0:k1], indents[b0:b1, k0:k1],
         )  # fmt: skip
 
-    _kernels.run_parallel(run, n_rec, threads)
-    if form is not None:
-        for b in range(n_rec):
-            states[b] = states[b] @ form.T.T
+    if lockstep:
+        _run_lockstep(maps, controller, (u, s0, params, device_state, discrete.dt, threads),
+                      (nodes, decay, bump, has_b, limits, lugre.shape[1]), (states, forces, commands, indents),
+                      lengths, one_record)  # fmt: skip
+    elif uniform:
+        _kernels.run_parallel(lambda b0, b1: one_record(b0, b1, 0, nt, s0[b0:b1]), n_rec, threads)
+    else:  # each record over its own steps
+
+        def each(b0: int, b1: int) -> None:
+            for b in range(b0, b1):
+                one_record(b, b + 1, 0, int(lengths[b]), s0[b : b + 1])
+
+        _kernels.run_parallel(each, n_rec, threads)
+    for b in range(n_rec):
+        if form is not None:
+            states[b, : lengths[b]] = states[b, : lengths[b]] @ form.T.T
+        if lengths[b] < nt:  # no free vibration after a record's end
+            for out in (states, forces, commands, indents):
+                out[b, lengths[b] :] = np.nan
     return states, forces, commands, indents
+
+
+def _record_steps(n_steps: np.ndarray | None, n_rec: int, nt: int) -> np.ndarray:
+    """The steps of each record (B,) int64: ``n_steps`` checked (integers 1 … nt), or nt for every record."""
+    if n_steps is None:
+        return np.full(n_rec, nt, dtype=np.int64)
+    values = np.asarray(n_steps)
+    if values.shape != (n_rec,):
+        raise ShapeMismatchError("n_steps", f"shape {values.shape}", f"({n_rec},): one step count per record")
+    if values.dtype.kind not in "iu" or np.any(values < 1) or np.any(values > nt):
+        raise InvalidInputError("n_steps", values.tolist(), f"integers from 1 to the {nt} steps of the inputs")
+    return values.astype(np.int64)
 
 
 def _run_lockstep(
     maps: _LoopMaps,
     controller: Controller,
     run: tuple[FloatArray, FloatArray, FloatArray, FloatArray, float, int | None],
-    tables: tuple[FloatArray, bool, FloatArray, np.ndarray, FloatArray],
+    tables: tuple[FloatArray, bool, FloatArray, np.ndarray, FloatArray, int],
     outputs: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    lengths: np.ndarray,
+    one_record: Callable[[int, int, int, int, FloatArray], None],
 ) -> None:
     """The records of ``run`` = (u, s0, controller parameters, device_state, dt, threads) in lockstep
-    groups (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`), the groups shared among threads.
+    groups (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`), the groups shared among threads,
+    each record for its ``lengths`` steps.
 
-    The node ``tables`` (nodes, decay, bumpers, has_bumper, contact limits) are repeated once per record
-    of a group (the kernel's lanes)."""
+    The records are taken longest first (a stable sort: equal lengths keep their order, so a batch of
+    equal lengths is grouped by its record index). Where a group's longest record outlasts the others
+    (or is alone), it runs in the group only until the next longest ends and then continues from that
+    step alone in the one-record loop ``one_record(b, b + 1, k0, k1, start)``, continued exactly as a time
+    chunk is (its state and device state at that step). The node ``tables`` (nodes, decay, bumpers,
+    has_bumper, contact limits, columns of the LuGre table) are repeated once per record of a group (the
+    kernel's lanes, :func:`_lane_tables`)."""
     u, s0, params, device_state, dt, threads = run
-    nodes, decay, bump, has_b, limits = tables
+    nodes, decay, bump, has_b, limits, lugre_width = tables
     states, forces, commands, indents = outputs
     n_rec, nc = u.shape[0], forces.shape[2]
     group = _kernels.lockstep_group(n_rec)
+    order = np.argsort(-lengths, kind="stable").astype(np.int64)
+    in_group = lengths.copy()  # the steps each record runs in its group
+    tails: list[tuple[int, int]] = []  # (record, first step alone)
+    if np.any(lengths != lengths[0]):
+        for r0 in range(0, n_rec, group):
+            lead = int(order[r0])
+            second = int(lengths[order[r0 + 1]]) if r0 + 1 < min(n_rec, r0 + group) else 0
+            if lengths[lead] > second:
+                in_group[lead] = second
+                tails.append((lead, max(second - 1, 0)))
+    order = order[in_group[order] > 0]  # (only a last group of one record leaves entirely)
     ctrl_t = np.ascontiguousarray(controller_arrays(controller, states.shape[2])[0].T)
-    lane_nodes, lane_params = np.tile(nodes, (1, group)), np.tile(params, (1, group))
-    lane_bump, lane_has_bump = np.tile(bump, (group, 1)), np.tile(has_b, group)
-    lane_limits = np.tile(limits, (1, group))
+    lane_nodes, lane_params, lane_bump, lane_has_bump, lane_limits = _lane_tables(
+        (nodes, params, bump, has_b, limits), group, dt, lugre_width)
 
     def run_groups(g0: int, g1: int) -> None:
-        b0, b1 = g0 * group, min(g1 * group, n_rec)
         _kernels.nonlinear_kernel_lockstep(
-            maps.step_t, maps.layout, maps.read_index, ctrl_t, u[b0:b1], s0[b0:b1], controller.code,
-            lane_params, device_state[b0:b1], lane_nodes, decay, lane_bump, lane_has_bump, lane_limits, dt,
-            states[b0:b1], forces[b0:b1], commands[b0:b1], indents[b0:b1],
+            maps.step_t, maps.layout, maps.read_index, ctrl_t, u, s0, in_group, order[g0 * group : g1 * group],
+            group, controller.code, lane_params, device_state, lane_nodes, decay, lane_bump, lane_has_bump,
+            lane_limits, dt, states, forces, commands, indents,
         )  # fmt: skip
 
+    def run_tails(t0: int, t1: int) -> None:
+        for b, k0 in tails[t0:t1]:
+            start = s0[b : b + 1] if k0 == 0 else states[b : b + 1, k0].copy()
+            one_record(b, b + 1, k0, int(lengths[b]), start)
+
     assert ctrl_t.shape[1] in (0, nc) and (device_state.shape[1] - 3 * nc) % nc == 0
-    _kernels.run_parallel(run_groups, -(-n_rec // group), threads)
+    _kernels.run_parallel(run_groups, -(-order.size // group), threads)
+    if tails:
+        _kernels.run_parallel(run_tails, len(tails), threads)
+
+
+def _lane_tables(
+    tables: tuple[FloatArray, FloatArray, FloatArray, np.ndarray, FloatArray], group: int, dt: float, lugre_width: int
+) -> tuple[FloatArray, FloatArray, FloatArray, np.ndarray, FloatArray]:
+    """The node ``tables`` (friction node arrays, controller parameters, bumper rows, has_bumper, contact
+    limits) of one record repeated ``group`` times along the nodes and padded with nodes without any
+    device to a multiple of :data:`vfcc.simulate._kernels.LANE_ALIGN` lanes (the lockstep kernel's lanes)."""
+    nodes, params, bump, has_b, limits = tables
+    nc = has_b.shape[0]
+    pad = -(group * nc) % _kernels.LANE_ALIGN
+    none = np.zeros(pad, dtype=bool)
+    pad_nodes = dk.node_arrays(np.ones((pad, lugre_width)), none, dt)  # no friction
+    pad_limits = np.vstack([np.full(pad, np.inf), np.full(pad, -np.inf)])  # never in contact
+    return (
+        np.hstack([np.tile(nodes, (1, group)), pad_nodes]),
+        np.hstack([np.tile(params, (1, group)), np.zeros((params.shape[0], pad))]),
+        np.vstack([np.tile(bump, (group, 1)), np.zeros((pad, bump.shape[1]))]),
+        np.concatenate([np.tile(has_b, group), none]),
+        np.hstack([np.tile(limits, (1, group)), pad_limits]),
+    )
 
 
 def simulate_devices_numpy(
@@ -707,6 +785,18 @@ class _Batch:
         return out
 
 
+def record_batch(run: _Batch, b: int, n_steps: int, excitation: Excitation) -> _Batch:
+    """Record b of ``run`` over its first ``n_steps`` steps as the batch of its own run (its ``excitation``
+    alone): its own nonzero load columns, initial state and name."""
+    loads = run.loads[b : b + 1, :n_steps]
+    own = np.flatnonzero(np.any(loads != 0.0, axis=(0, 1)))
+    active = np.zeros_like(run.active)
+    active[run.columns[own]] = True
+    name = excitation.name or "excitation 1"
+    return _Batch(run.controller, run.dt, run.columns[own], np.ascontiguousarray(loads[:, :, own]), active,
+                  run.x0[b : b + 1].copy(), [name])  # fmt: skip
+
+
 def _prepare(
     model: StructureModel,
     batch: Sequence[Excitation],
@@ -835,3 +925,55 @@ def simulate_with_devices(
             model, discrete, run.loads, run.x0, devices, run.controller, a=a, columns=run.columns
         )  # the known load columns: no scan in the loop
     return _device_dataset(model, out, inputs, run, batch, devices, energy=energy, numpy_twin=method == "numpy")
+
+
+def simulate_with_devices_records(
+    model: StructureModel,
+    batch: Sequence[Excitation],
+    *,
+    devices: DeviceSet,
+    controller: Controller | None = None,
+    duration: float | None = None,
+    initial_state: FloatArray | None = None,
+    method: str = "auto",
+    energy: bool = True,
+) -> list[xr.Dataset]:
+    """:func:`simulate_with_devices` of each excitation of ``batch`` for its own length, in one batched run.
+
+    One Dataset per excitation, what :func:`simulate_with_devices` of it alone returns (its own samples,
+    or ``duration``; never padded with free vibration): the compiled loop runs each record for its own
+    steps (``n_steps`` of :func:`simulate_devices_compiled`; in lockstep groups when there are several),
+    so a result differs from the single run only in round-off (the summation order of the lockstep
+    products). ``method="numpy"`` runs the records one by one.
+    """
+    if method not in ("auto", "modal", "compiled", "numpy"):
+        raise InvalidInputError("method", method, "'auto', 'modal', 'compiled' or 'numpy'")
+    kw = {"devices": devices, "controller": controller, "duration": duration, "energy": energy}
+    if method == "numpy" or len(batch) == 1:
+        starts = _record_starts(initial_state, len(batch), 6 * model.n)
+        return [simulate_with_devices(model, [exc], initial_state=x, method=method, **kw)  # type: ignore[arg-type]
+                for exc, x in zip(batch, starts, strict=True)]  # fmt: skip
+    run = _prepare(model, batch, devices, controller, duration, initial_state)
+    own = [exc.n_samples for exc in batch] if duration is None else [run.n_steps] * len(batch)
+    lengths = np.minimum(np.asarray(own, dtype=np.int64), run.n_steps)
+    state_space = model.state_space()
+    discrete = discretize(state_space, run.dt, active_inputs=run.active, include_devices=True)
+    out = simulate_devices_compiled(model, discrete, run.loads, run.x0, devices, run.controller,
+                                    a=state_space.A if method == "modal" else None, columns=run.columns,
+                                    n_steps=lengths)  # fmt: skip
+    result = []
+    for b, exc in enumerate(batch):
+        one = record_batch(run, b, int(lengths[b]), exc)
+        mine = (o[b : b + 1, : lengths[b]] for o in out)
+        result.append(_device_dataset(model, tuple(mine), one.loads, one, [exc], devices, energy=energy))  # type: ignore[arg-type]
+    return result
+
+
+def _record_starts(initial_state: FloatArray | None, n_rec: int, n_s: int) -> list[FloatArray | None]:
+    """Each record's own ``initial_state`` (None, one for all (6n,), or one row each (B, 6n))."""
+    if initial_state is None:
+        return [None] * n_rec
+    x = as_float_array("initial_state", initial_state)
+    if x.shape not in ((n_s,), (n_rec, n_s)):
+        raise ShapeMismatchError("initial_state", f"shape {x.shape}", f"({n_s},) or ({n_rec}, {n_s})")
+    return [x if x.ndim == 1 else x[b] for b in range(n_rec)]

@@ -39,6 +39,7 @@ from ._nonlinear import (
     controller_arrays,
     diverged,
     energy_histories,
+    record_batch,
     simulate_devices_compiled,
 )
 from .discretize import discretize
@@ -61,13 +62,6 @@ PEAK_HISTORIES: dict[str, str] = {
 #: chunk (+0.12 s of ≈ 7 s).
 CHUNK_VALUES = 1_500_000
 _CUMULATIVE = ("input_energy", "viscous_energy", "dissipated_energy")
-
-
-def _chunk_bounds(n_steps: int, keep_every: int, chunk: int) -> list[tuple[int, int]]:
-    """[(k0, k1)] inclusive step ranges; every k0 is a multiple of ``keep_every``, chunks share k1 = next k0."""
-    chunk = max(keep_every, chunk - chunk % keep_every)
-    starts = list(range(0, n_steps - 1, chunk))
-    return [(k0, min(k0 + chunk, n_steps - 1)) for k0 in starts]
 
 
 def simulate_decimated(
@@ -104,29 +98,121 @@ def simulate_decimated(
     keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
     chunk_given = None if chunk_steps is None else positive_int("chunk_steps", chunk_steps)
     run = _prepare(model, batch, devices, controller, duration, initial_state)
+    lengths = np.full(run.loads.shape[0], run.n_steps, dtype=np.int64)
+    parts = _decimated_parts(model, run, devices, keep, lengths, energy, chunk_given, separate_noise=False)
+    stacked = {name: np.concatenate([part[name] for part in parts[0]], axis=0) for name in parts[0][0]}
+    peaks = {name: np.concatenate([part[name] for part in parts[1]], axis=0) for name in PEAK_HISTORIES}
+    return _kept_dataset(model, run, batch, devices, stacked, peaks, keep)
+
+
+def simulate_decimated_records(
+    model: StructureModel,
+    batch: Sequence[Excitation],
+    *,
+    devices: DeviceSet,
+    controller: Controller | None = None,
+    keep_every: int,
+    duration: float | None = None,
+    initial_state: FloatArray | None = None,
+    energy: bool = True,
+    chunk_steps: int | None = None,
+) -> list[xr.Dataset]:
+    """:func:`simulate_decimated` of each excitation of ``batch`` for its own length, in one batched run.
+
+    Returns one Dataset per excitation, what :func:`simulate_decimated` of that excitation alone (with
+    the same arguments, its own row of ``initial_state``) returns: a record is simulated for its own
+    samples (``duration`` None) or for ``duration``, never padded with free vibration. The records are
+    still advanced together (lockstep groups of :func:`vfcc.simulate._nonlinear.simulate_devices_compiled`
+    with per-record step counts; the time chunks end where each record ends), so the results differ
+    from the single runs only in round-off (the summation order of the lockstep products). The LQG
+    sensor noise of a record is the one its single run draws.
+    """
+    keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
+    chunk_given = None if chunk_steps is None else positive_int("chunk_steps", chunk_steps)
+    run = _prepare(model, batch, devices, controller, duration, initial_state)
+    own = [exc.n_samples for exc in batch] if duration is None else [run.n_steps] * len(batch)
+    lengths = np.minimum(np.asarray(own, dtype=np.int64), run.n_steps)
+    kept, peaks = _decimated_parts(model, run, devices, keep, lengths, energy, chunk_given, separate_noise=True)
+    out = []
+    for b, exc in enumerate(batch):
+        one = record_batch(run, b, int(lengths[b]), exc)
+        out.append(_kept_dataset(model, one, [exc], devices, kept[b], peaks[b], keep))
+    return out
+
+
+def _decimated_parts(
+    model: StructureModel,
+    run: _Batch,
+    devices: DeviceSet,
+    keep: int,
+    lengths: np.ndarray,
+    energy: bool,
+    chunk_given: int | None,
+    *,
+    separate_noise: bool,
+) -> tuple[list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]]:
+    """The time chunks of ``run``, record b over its first ``lengths[b]`` steps: per record, its kept
+    histories (name → (1, kept, …)) and its peaks over every step (name → (1, dim)).
+
+    A chunk runs the records that have steps left in it (each to its own end inside it), continued from
+    the last state and device state of the chunk before; its size is :data:`CHUNK_VALUES` / (records
+    running × states) unless ``chunk_given``, a multiple of ``keep``. ``separate_noise``: each record's
+    LQG noise is drawn as for its own run (else the batch's draw, as :func:`simulate_with_devices`)."""
     ctrl, dt, x = run.controller, run.dt, run.x0.copy()
-    n_rec, nt = run.loads.shape[0], run.n_steps
+    n_rec, nt = run.loads.shape[0], int(lengths.max())
     n_s = 6 * model.n
-    chunk = chunk_given if chunk_given is not None else CHUNK_VALUES // (n_rec * n_s)
     discrete = discretize(model.state_space(), dt, active_inputs=run.active, include_devices=True)
     carry = _kernels.device_state0(n_rec, _initial_levels(devices, ctrl), controller_arrays(ctrl, n_s)[2])
-    noise = _Estimation(model, ctrl, dt, run.active, (n_rec, nt)).noise
-    kept: dict[str, list[np.ndarray]] = {}
-    peaks: dict[str, np.ndarray] = {}
-    offsets: dict[str, np.ndarray] = {}
-    bounds = _chunk_bounds(nt, keep, chunk)
-    for index, (k0, k1) in enumerate(bounds):
-        loads = np.ascontiguousarray(run.loads[:, k0 : k1 + 1])
+    noise = _noise(model, run, lengths, separate_noise)
+    kept: list[dict[str, list[np.ndarray]]] = [{} for _ in range(n_rec)]
+    peaks: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
+    offsets: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
+    k0 = 0
+    while k0 < nt - 1:
+        live = np.flatnonzero(lengths - 1 > k0)  # the records with steps left
+        chunk = chunk_given if chunk_given is not None else CHUNK_VALUES // (live.size * n_s)
+        chunk = max(keep, chunk - chunk % keep)
+        k1 = min(k0 + chunk, nt - 1)
+        ends = np.minimum(lengths[live] - 1, k1)  # each record's last step in this chunk
+        steps = ends - k0 + 1
+        whole = live.size == n_rec
+        loads = np.ascontiguousarray(run.loads[:, k0 : k1 + 1] if whole else run.loads[live, k0 : k1 + 1])
+        state = carry if whole else np.ascontiguousarray(carry[live])
         out = simulate_devices_compiled(
-            model, discrete, loads, np.ascontiguousarray(x), devices, ctrl, device_state=carry,
-            noise=np.ascontiguousarray(noise[:, k0 : k1 + 1]), columns=run.columns,
+            model, discrete, loads, np.ascontiguousarray(x if whole else x[live]), devices, ctrl,
+            device_state=state, noise=np.ascontiguousarray(noise[live, k0 : k1 + 1]), columns=run.columns,
+            n_steps=None if np.all(steps == k1 - k0 + 1) else steps,
         )  # the run's load columns for every chunk (no scan per chunk)  # fmt: skip
-        x = out[0][:, -1].copy()
-        last = index == len(bounds) - 1
-        rows = np.arange(0, (k1 - k0 + 1) if last else (k1 - k0), keep)
-        _keep_chunk(model, run, devices, (k0, k1), loads, out, rows, energy, (kept, peaks, offsets))
-    return _kept_dataset(model, run, batch, devices, {name: np.concatenate(v, axis=1) for name, v in kept.items()},
-                         peaks, keep)  # fmt: skip
+        if not whole:
+            carry[live] = state
+        x[live] = out[0][np.arange(live.size), steps - 1]
+        last = ends == lengths[live] - 1
+        i0 = 0
+        while i0 < live.size:  # runs of records alike in this chunk: one pass each
+            i1 = i0 + 1
+            while i1 < live.size and live[i1] == live[i1 - 1] + 1 and steps[i1] == steps[i0] and last[i1] == last[i0]:
+                i1 += 1
+            n_k = int(steps[i0])
+            part = tuple(o[i0:i1, :n_k] if n_k == k1 - k0 + 1 else np.ascontiguousarray(o[i0:i1, :n_k]) for o in out)
+            rows = np.arange(0, n_k if last[i0] else n_k - 1, keep)
+            _keep_chunk(model, run, devices, (k0, k0 + n_k - 1), np.ascontiguousarray(loads[i0:i1, :n_k]), part,  # type: ignore[arg-type]
+                        rows, energy, (live[i0], live[i1 - 1] + 1), (kept, peaks, offsets))  # fmt: skip
+            i0 = i1
+        k0 = k1
+    return [{name: np.concatenate(v, axis=1) for name, v in one.items()} for one in kept], peaks
+
+
+def _noise(model: StructureModel, run: _Batch, lengths: np.ndarray, separate: bool) -> FloatArray:
+    """The LQG sensor noise of the run (B, nt, ·): the batch's draw, or (``separate``) each record's own
+    draw over its ``lengths`` steps (zero after)."""
+    ctrl, n_rec, nt = run.controller, run.loads.shape[0], run.n_steps
+    if not separate or ctrl.observer is None:
+        return _Estimation(model, ctrl, run.dt, run.active, (n_rec, nt)).noise
+    rows = [_Estimation(model, ctrl, run.dt, run.active, (1, int(n))).noise[0] for n in lengths]
+    noise = np.zeros((n_rec, nt, rows[0].shape[1]))
+    for b, row in enumerate(rows):
+        noise[b, : row.shape[0]] = row
+    return noise
 
 
 def _keep_chunk(
@@ -138,35 +224,39 @@ def _keep_chunk(
     out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     rows: np.ndarray,
     energy: bool,
-    into: tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray], dict[str, np.ndarray]],
+    records: tuple[int, int],
+    into: tuple[list[dict[str, list[np.ndarray]]], list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]],
 ) -> None:
-    """Of one chunk (steps k0 … k1 of ``run``; its compact ``loads`` and the loop's ``out``): the
-    ``rows`` (steps) of the states and device variables (and, with ``energy``, of the cumulative
-    energies, continued from the previous chunk's last values) into ``kept``, and the running peaks of
-    :data:`PEAK_HISTORIES` over every step (record, dim) into ``peaks`` (``into`` = (kept, peaks, offsets)).
-    No Dataset is built: the floor accelerations and drifts of every step are needed only for the peaks.
-    A non-finite state is the run's divergence error."""
+    """Of one chunk of the ``records`` b0 … b1 − 1 of ``run`` (steps k0 … k1; their compact ``loads`` and
+    the loop's ``out``): the ``rows`` (steps) of the states and device variables (and, with ``energy``,
+    of the cumulative energies, continued from the previous chunk's last values) into each record's
+    ``kept``, and the running peaks of :data:`PEAK_HISTORIES` over every step (1, dim) into its ``peaks``
+    (``into`` = (kept, peaks, offsets), one entry per record of the run). No Dataset is built: the floor
+    accelerations and drifts of every step are needed only for the peaks. A non-finite state is the
+    run's divergence error."""
     kept, peaks, offsets = into
+    b0, b1 = records
     states, forces, commands, indents = out
     try:  # one compiled pass over the chunk, no history of the floor accelerations or drifts
         found = step_peaks(model, model.state_space(), states, loads, run.columns, (forces, commands, indents))
     except SimulationError:
         raise diverged(model, devices, run.dt) from None
-    for name in PEAK_HISTORIES:
-        peak = found[name]
-        peaks[name] = np.maximum(peaks[name], peak) if name in peaks else peak
     histories = {"states": states, "device_force": forces, "command": commands, "bumper_indentation": indents}
     if energy:
         k0, k1 = steps
-        energies = energy_histories(model, states, run.inputs(k0, k1), forces, run.dt, run.columns)
-        for name, values in energies.items():
+        energies = energy_histories(model, states, run.inputs(k0, k1)[b0:b1], forces, run.dt, run.columns)
+        histories.update(energies)
+    for i, b in enumerate(range(b0, b1)):
+        for name in PEAK_HISTORIES:
+            peak = found[name][i : i + 1]
+            peaks[b][name] = np.maximum(peaks[b][name], peak) if name in peaks[b] else peak
+        for name, values in histories.items():
+            one = values[i : i + 1]
             if name in _CUMULATIVE:  # each chunk's sums start at 0: continue the previous ones
-                if name in offsets:
-                    values = values + offsets[name][:, None, ...]
-                offsets[name] = values[:, -1].copy()
-            histories[name] = values
-    for name, values in histories.items():
-        kept.setdefault(name, []).append(values[:, rows])
+                if name in offsets[b]:
+                    one = one + offsets[b][name][:, None, ...]
+                offsets[b][name] = one[:, -1].copy()
+            kept[b].setdefault(name, []).append(one[:, rows])
 
 
 def _kept_dataset(

@@ -8,7 +8,7 @@ in one batched call.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 import xarray as xr
@@ -88,6 +88,54 @@ def simulate_states(
     return states
 
 
+@overload
+def simulate(
+    model: StructureModel,
+    excitations: Excitation | Sequence[Excitation],
+    *,
+    duration: float | None = None,
+    initial_state: FloatArray | None = None,
+    method: Method = "auto",
+    devices: DeviceSet | None = None,
+    controller: Controller | None = None,
+    energy: bool = True,
+    keep_every: int = 1,
+    separate: Literal[False] = False,
+) -> xr.Dataset: ...
+
+
+@overload
+def simulate(
+    model: StructureModel,
+    excitations: Excitation | Sequence[Excitation],
+    *,
+    duration: float | None = None,
+    initial_state: FloatArray | None = None,
+    method: Method = "auto",
+    devices: DeviceSet | None = None,
+    controller: Controller | None = None,
+    energy: bool = True,
+    keep_every: int = 1,
+    separate: Literal[True],
+) -> list[xr.Dataset]: ...
+
+
+@overload
+def simulate(
+    model: StructureModel,
+    excitations: Excitation | Sequence[Excitation],
+    *,
+    duration: float | None = None,
+    initial_state: FloatArray | None = None,
+    method: Method = "auto",
+    devices: DeviceSet | None = None,
+    controller: Controller | None = None,
+    energy: bool = True,
+    keep_every: int = 1,
+    separate: bool = False,
+) -> xr.Dataset | list[xr.Dataset]: ...
+
+
 @checked
 def simulate(
     model: StructureModel,
@@ -100,7 +148,8 @@ def simulate(
     controller: Controller | None = None,
     energy: bool = True,
     keep_every: int = 1,
-) -> xr.Dataset:
+    separate: bool = False,
+) -> xr.Dataset | list[xr.Dataset]:
     """Time-history response of the structure–cladding model, linear or with devices.
 
     Parameters
@@ -136,16 +185,27 @@ def simulate(
         time chunks (:func:`vfcc.simulate.chunks.simulate_decimated`); a linear modal run keeps the k-th
         steps and the peaks in one pass (:func:`vfcc.simulate.response.modal_kept_dataset`). Either way
         memory stays bounded on long runs.
+    separate:
+        Return one Dataset per excitation, each what ``simulate`` of that excitation alone returns (its
+        own length, or ``duration``; its own row of ``initial_state``): no padding, no free vibration
+        after a shorter record. With devices the records still run together, each for its own steps
+        (lockstep groups, :func:`vfcc.simulate._nonlinear.simulate_with_devices_records`), equal to the
+        single runs up to round-off (the summation order of the lockstep products); linear records run
+        one by one.
 
     Returns
     -------
-    xarray.Dataset
+    xarray.Dataset or list of xarray.Dataset
         Dims ``record``, ``time``, ``floor``, ``story``, ``node``; variables ``floor_displacement`` [m],
         ``drift_ratio`` [-], ``floor_acceleration`` (absolute) [m/s2], ``cladding_displacement`` [m],
-        ``cladding_velocity`` [m/s], ``ground_acceleration`` [m/s2].
+        ``cladding_velocity`` [m/s], ``ground_acceleration`` [m/s2]. A list of one-record Datasets, in
+        the order of ``excitations``, with ``separate``.
     """
     batch = [excitations] if isinstance(excitations, Excitation) else list(excitations)
     keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
+    if separate:
+        return _separate_runs(model, batch, duration=duration, initial_state=initial_state, method=method,
+                              devices=devices, controller=controller, energy=energy, keep_every=keep)  # fmt: skip
     if keep != 1 and devices is not None:
         from .chunks import simulate_decimated
 
@@ -196,6 +256,41 @@ def simulate(
     states = simulate_states(discrete, inputs, initial_state=x0, method=method, a=state_space.A)
     ds = response_dataset(model, state_space, states, inputs, dt, names=names, sources=sources)
     return ds if keep == 1 else keep_steps(ds, keep, peaks)
+
+
+def _separate_runs(
+    model: StructureModel,
+    batch: list[Excitation],
+    *,
+    duration: float | None,
+    initial_state: FloatArray | None,
+    method: Method,
+    devices: DeviceSet | None,
+    controller: Controller | None,
+    energy: bool,
+    keep_every: int,
+) -> list[xr.Dataset]:
+    """:func:`simulate` with ``separate``: one Dataset per excitation (not yet assessed by validity)."""
+    if not batch:
+        raise InvalidInputError("excitations", [], "at least one Excitation")
+    if devices is None or len(batch) == 1:  # one by one (linear runs gain nothing from a batch)
+        x0 = _initial_states(initial_state, len(batch), 6 * model.n)
+        given = initial_state is not None
+        return [simulate.__wrapped__(model, exc, duration=duration, initial_state=x0[b] if given else None,  # type: ignore[attr-defined]
+                                     method=method, devices=devices, controller=controller, energy=energy,
+                                     keep_every=keep_every) for b, exc in enumerate(batch)]  # fmt: skip
+    if keep_every != 1:
+        from .chunks import simulate_decimated_records
+
+        if method == "numpy":
+            raise InvalidInputError("method", method, "'auto', 'modal' or 'compiled' with keep_every > 1")
+        return simulate_decimated_records(model, batch, devices=devices, controller=controller,
+                                          keep_every=keep_every, duration=duration, initial_state=initial_state,
+                                          energy=energy)  # fmt: skip
+    from ._nonlinear import simulate_with_devices_records
+
+    return simulate_with_devices_records(model, batch, devices=devices, controller=controller, duration=duration,
+                                         initial_state=initial_state, method=method, energy=energy)  # fmt: skip
 
 
 def _kept_peaks() -> dict[str, str]:

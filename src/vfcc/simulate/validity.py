@@ -282,7 +282,7 @@ def require_ok(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
-_F = TypeVar("_F", bound=Callable[..., xr.Dataset])
+_F = TypeVar("_F", bound=Callable[..., Any])
 
 
 def checked(simulate: _F) -> _F:
@@ -290,12 +290,15 @@ def checked(simulate: _F) -> _F:
     signature = inspect.signature(simulate)
 
     @functools.wraps(simulate)
-    def wrapper(*args: Any, **kwargs: Any) -> xr.Dataset:
+    def wrapper(*args: Any, **kwargs: Any) -> xr.Dataset | list[xr.Dataset]:
         ds = simulate(*args, **kwargs)
         bound = signature.bind(*args, **kwargs)
         model = bound.arguments["model"]
         exc = bound.arguments["excitations"]
         batch = list(exc) if isinstance(exc, list | tuple) else [exc]
-        return annotate(ds, assess(ds, model, batch, devices=bound.arguments.get("devices")))
+        devices = bound.arguments.get("devices")
+        if isinstance(ds, list):  # ``separate``: one Dataset per excitation
+            return [annotate(one, assess(one, model, [e], devices=devices)) for one, e in zip(ds, batch, strict=True)]
+        return annotate(ds, assess(ds, model, batch, devices=devices))
 
     return wrapper  # type: ignore[return-value]
