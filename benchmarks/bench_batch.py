@@ -21,7 +21,9 @@ peaks over every step of those outputs (what a time chunk of a ``keep_every`` ru
 (``response.step_peaks``) and from the floor pass plus one ``metrics._abs_peaks`` per history. With
 ``--reference-src`` the loop on 2 threads and the whole ``simulate`` (every step, ``keep_every=4``) are
 timed for that checkout and for this tree in fresh processes on the same inputs, their rounds
-interleaved (reference / this tree, wall and CPU of the process). On a shared machine the load average
+interleaved (reference / this tree, wall and CPU of the process). Then the study's six sac20 earthquake records
+of different lengths under ON and LQR, one record at a time against one batched call (each record for its
+own steps; ``--suite-only`` runs just this part, ``time_suite``). On a shared machine the load average
 is recorded before and after. Writes ``results/bench_batch.json``.
 """
 
@@ -130,6 +132,69 @@ def time_datasets(record: Record, model: StructureModel, excitations: list[Excit
         record.time(f"peaks of the batch, {label} (cpu)", _process_cpu() - c0)
 
 
+def time_suite(record: Record, records: Path, repeat: int) -> None:
+    """The study's earthquake records of sac20 (EQ1–EQ6 of Table 1, 19 540 … 74 998 steps at 2 ms) under ON and
+    LQR as the study runs them (``run_case_batch`` with histories every 20 ms, one thread): one record at a
+    time against all six in one call (each for its own length, lockstep), and the same for the loop alone
+    (``simulate_devices_compiled`` per record against ``n_steps``); thread CPU, rounds interleaved, best of
+    ``repeat``; the largest relative difference of the peaks (round-off of the lockstep products)."""
+    from vfcc.study.pipeline import task_loading
+    from vfcc.study.runner import StudyConfig, _prepare_building
+
+    os.environ["VFCC_THREADS"] = "1"
+    cfg = StudyConfig(record_dir=records if records.exists() else None, buildings=("sac20",))
+    _, _, tasks, _ = _prepare_building(("sac20", cfg), lambda label: None)
+    quakes = [t for t in tasks if t.hazard.name.startswith("EQ")]
+    loadings = [task_loading(t) for t in quakes]
+    lengths = np.array([ld.excitation.n_samples for ld in loadings])
+    record.result("suite: steps per record", lengths.tolist())
+    builder = quakes[0].case_builder()
+    for case in ("on", "lqr"):
+        _time_suite_case(record, case, builder.setup(case), loadings, lengths, repeat)
+
+
+def _time_suite_case(record: Record, case: str, setup: CaseSetup, loadings: list, lengths: np.ndarray,  # type: ignore[type-arg]
+                     repeat: int) -> None:  # fmt: skip
+    """:func:`time_suite` of one case."""
+    from vfcc.study.case_runner import run_case_batch
+
+    model = setup.model
+    run = _prepare(model, [ld.excitation for ld in loadings], setup.devices, setup.controller, None, None)
+    disc = discretize(model.state_space(), run.dt, active_inputs=run.active, include_devices=True)
+    args = (setup.devices, setup.controller)
+
+    def loops_alone() -> None:
+        for b, n_b in enumerate(lengths):
+            own = np.ascontiguousarray(run.loads[b : b + 1, :n_b])
+            simulate_devices_compiled(model, disc, own, run.x0[b : b + 1], *args, columns=run.columns)
+
+    rounds = {
+        "loop, one record at a time": loops_alone,
+        "loop, one call": lambda: simulate_devices_compiled(model, disc, run.loads, run.x0, *args,
+                                                            columns=run.columns, n_steps=lengths),
+        "run_case_batch, one record at a time": lambda: [run_case_batch(setup, [ld], history=0.02) for ld in loadings],
+        "run_case_batch, one call": lambda: run_case_batch(setup, loadings, history=0.02),
+    }
+    run_case_batch(setup, loadings[:2], history=0.02)  # warm
+    run_case_batch(setup, loadings[:1], history=0.02)
+    for _ in range(repeat):
+        for label, fn in rounds.items():
+            t0 = time.thread_time()
+            fn()
+            record.time(f"suite {case}: {label} (thread cpu)", time.thread_time() - t0)
+    singles = [run_case_batch(setup, [ld], history=0.02)[0] for ld in loadings]
+    batch = run_case_batch(setup, loadings, history=0.02)
+    worst = max(abs(g.peaks[k] - s.peaks[k]) / abs(s.peaks[k]) for s, g in zip(singles, batch, strict=True)
+                for k in s.peaks if np.isfinite(s.peaks[k]) and s.peaks[k] != 0.0)  # fmt: skip
+    record.result(f"suite {case}: largest relative peak difference, one call vs one at a time", worst)
+    for what in ("loop", "run_case_batch"):
+        one = record.best(f"suite {case}: {what}, one record at a time (thread cpu)")
+        together = record.best(f"suite {case}: {what}, one call (thread cpu)")
+        record.ratio(f"suite {case}, {what}: one record at a time / one call", one / together)
+        print(f"suite sac20 {case.upper()} {what}: one at a time {one:.2f} s, one call {together:.2f} s "
+              f"({one / together:.2f}x); peaks within {worst:.1e}")
+
+
 def _process_cpu() -> float:
     """User + system CPU seconds of this process (all its threads)."""
     r = resource.getrusage(resource.RUSAGE_SELF)
@@ -158,7 +223,16 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--reference-src", type=Path, default=None, help="src/ of the code to compare with")
+    parser.add_argument("--suite-only", action="store_true",
+                        help="only the study's sac20 earthquake records, one at a time against one call")
     args = parser.parse_args()
+    if args.suite_only:
+        record = Record("bench_batch_suite", "sac20 EQ1-EQ6 (ON, LQR): one record at a time vs one call")
+        record.result("load before", os.getloadavg())
+        time_suite(record, args.records, args.repeat)
+        record.result("load after", os.getloadavg())
+        record.write()
+        return
 
     ag, label = ground_motion(args.records if args.records.exists() else None, DT, DURATION)
     scales = np.linspace(0.5, 2.0, args.batch)
@@ -207,6 +281,7 @@ def main() -> None:
         record.time("simulate 2 threads energy=False, response pass on 1 thread", time.perf_counter() - t0)
         response.run_parallel = shared
         time_datasets(record, model, excitations, setup)
+    time_suite(record, args.records, args.repeat)
     t1, t2 = record.best("loop 1 thread"), record.best("loop 2 thread")
     t_sim = record.best("simulate 2 threads energy=False keep_every=1")
     t_kept = record.best("simulate 2 threads energy=False keep_every=4")

@@ -105,3 +105,37 @@ def test_a_long_record_is_costed_by_its_own_length() -> None:
     tasks = {k: runner._StudyTask("sac20", cfg, replace(task, hazard=h), case="lqr") for k, h in hazards.items()}
     assert runner._cost(tasks[None]) == pytest.approx(2.5 * runner._cost(tasks[60.0]))
     assert runner._memory(tasks[None]) > runner._memory(tasks[60.0])
+
+
+def test_a_buildings_earthquakes_under_a_nonlinear_case_are_one_task_equal_to_their_own_runs() -> None:
+    """The earthquake records of a building under ON and LQR run as one task (one batched call, each record for
+    its own length: here 1.0, 0.6 and 0.8 s); each hazard's run equals its own run through the pipeline
+    (:func:`vfcc.study.pipeline.run_hazard`, one record per call) within the round-off of the lockstep
+    products, with the same histories' length; the UN runs stay one task per hazard."""
+    cfg = runner.StudyConfig(buildings=("sac9",), hazards=("EQ1", "EQ2", "EQ3"), synthetic_duration=1.0,
+                             sensitivity=False, run_design=False)  # fmt: skip
+    _, _, tasks, _ = runner._prepare_building(("sac9", cfg), lambda label: None)
+    lengths = {"EQ1": None, "EQ2": 0.6, "EQ3": 0.8}
+    tasks = [replace(t, hazard=replace(t.hazard, duration=lengths[t.hazard.name])) for t in tasks]
+    hazards = [runner._StudyTask("sac9", cfg, t) for t in tasks]
+    case_tasks = runner._case_tasks(hazards, None)
+    kinds = sorted((str(t.case), len(t.suite)) for t in case_tasks)
+    assert kinds == [("lqr", 3), ("on", 3), ("un", 0), ("un", 0), ("un", 0)]
+    for suite_task in (t for t in case_tasks if t.suite):
+        assert runner._cost(suite_task) < sum(runner._cost(replace(t, case=suite_task.case)) for t in hazards)
+        labels: list[str] = []
+        runs = runner._run_study_task(suite_task, labels.append)
+        assert labels == [f"sac9 {h} {str(suite_task.case).upper()}" for h in ("EQ1", "EQ2", "EQ3")]
+        for task, run in zip(tasks, runs, strict=True):
+            whole = runner._as_hazard_run("sac9", run_hazard(task, lambda label: None, cases=(suite_task.case,)))
+            case = str(suite_task.case).upper()
+            assert run.hazard == task.hazard.name and list(run.peaks) == [case]
+            assert run.peaks[case] == pytest.approx(whole.peaks[case], rel=1e-6, abs=0)
+            for name, values in whole.profiles[case].items():
+                np.testing.assert_allclose(run.profiles[case][name], values, rtol=1e-6, atol=0)
+            mine, ref = run.responses[case], whole.responses[case]
+            assert dict(mine.sizes) == dict(ref.sizes)  # its own length: no free vibration after its end
+            drift = ref["drift_ratio"].values
+            peak = float(np.abs(drift).max())
+            np.testing.assert_allclose(mine["drift_ratio"].values, drift, rtol=0, atol=1e-6 * peak)
+            assert (run.excitation_name, run.source, run.note) == (whole.excitation_name, whole.source, whole.note)

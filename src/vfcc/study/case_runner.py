@@ -168,7 +168,10 @@ def _failed(setup: CaseSetup, loading: Loading, message: str, status: str = "div
 def _simulate(
     setup: CaseSetup, loadings: Sequence[Loading], duration: float | None, energy: bool, method: Any,
     keep_every: int = 1,
-) -> tuple[xr.Dataset, float]:  # fmt: skip
+) -> tuple[list[xr.Dataset], float]:  # fmt: skip
+    """The Datasets of the ``loadings`` (one of the batch, or one per loading when their lengths differ:
+    each record then runs for its own length, never padded with free vibration) and the wall time per
+    record [s]."""
     model = setup.model
     starts = [ld.initial_state(model) for ld in loadings]
     initial = None
@@ -177,8 +180,9 @@ def _simulate(
         for b, x in enumerate(starts):
             if x is not None:
                 initial[b] = x
+    separate = duration is None and len({ld.excitation.n_samples for ld in loadings}) > 1
     t0 = time.perf_counter()
-    ds = simulate(
+    out = simulate(
         model,
         [ld.excitation for ld in loadings],
         duration=duration,
@@ -187,36 +191,43 @@ def _simulate(
         controller=None if setup.is_linear else setup.controller,
         energy=energy,
         method=method,
-        **({"keep_every": keep_every} if keep_every != 1 else {}),
+        keep_every=keep_every,
+        separate=separate,
     )
-    return ds, (time.perf_counter() - t0) / len(loadings)
+    return out if isinstance(out, list) else [out], (time.perf_counter() - t0) / len(loadings)
 
 
 def _results(
-    setup: CaseSetup, loadings: Sequence[Loading], ds: xr.Dataset, seconds: float, history: str | float | None
-) -> list[CaseResult]:
-    peaks, profiles = peak_and_profile_values(ds)
-    statuses = record_statuses(ds)
+    setup: CaseSetup, loadings: Sequence[Loading], datasets: Sequence[xr.Dataset], seconds: float,
+    history: str | float | None,
+) -> list[CaseResult]:  # fmt: skip
+    """One result per loading from the run's Datasets (one for the batch, or one per loading)."""
     out = []
-    for b, ld in enumerate(loadings):
-        if not statuses[b].ok:  # never a number for a run that is not valid
-            v = statuses[b]
-            out.append(_failed(setup, ld, f"{v.status}: {v.reason}", v.status, v.reason))
-            continue
-        hist = None
-        if history is not None:
-            one = ds.isel(record=b)
-            hist = one if history == "full" else decimate(one, float(history))
-        out.append(
-            CaseResult(
-                case=setup.name,
-                hazard=ld.hazard.name,
-                peaks={k: float(v[b]) for k, v in peaks.items()},
-                profiles={k: v[b] for k, v in profiles.items()},
-                history=hist,
-                seconds=seconds,
+    b0 = 0
+    for ds in datasets:
+        peaks, profiles = peak_and_profile_values(ds)
+        statuses = record_statuses(ds)
+        for b in range(len(statuses)):
+            ld = loadings[b0 + b]
+            if not statuses[b].ok:  # never a number for a run that is not valid
+                v = statuses[b]
+                out.append(_failed(setup, ld, f"{v.status}: {v.reason}", v.status, v.reason))
+                continue
+            hist = None
+            if history is not None:
+                one = ds.isel(record=b)
+                hist = one if history == "full" else decimate(one, float(history))
+            out.append(
+                CaseResult(
+                    case=setup.name,
+                    hazard=ld.hazard.name,
+                    peaks={k: float(v[b]) for k, v in peaks.items()},
+                    profiles={k: v[b] for k, v in profiles.items()},
+                    history=hist,
+                    seconds=seconds,
+                )
             )
-        )
+        b0 += len(statuses)
     return out
 
 

@@ -325,7 +325,9 @@ class _StudyTask:
     ``histories``: (folder, provenance) where the hazard's histories go, ``writer`` the helper process
     that writes them (None: the worker writes them itself);
     ``loadings``: where the case tasks of one hazard on threads of this process share its loading, with
-    ``loading_users`` the number of them (None: the task builds its own)."""
+    ``loading_users`` the number of them (None: the task builds its own);
+    ``suite``: the earthquake hazard tasks of one building whose ``case`` this task runs as one batch
+    (:func:`_run_suite_case`; ``hazard`` is the first of them), else empty."""
 
     building: str
     config: StudyConfig
@@ -336,6 +338,37 @@ class _StudyTask:
     case: str | None = None
     loadings: _SharedLoadings | None = None
     loading_users: int = 1
+    suite: tuple[HazardTask, ...] = ()
+
+
+#: Cases whose earthquake records of one building run as one task, the records in one batched call (each
+#: for its own length, in lockstep groups: MEASURED 17 Dec, load 3, one thread: the six records of sac20 took
+#: 0.90× (ON) and 0.85× (LQR) the loop CPU of one record at a time, sac9's 0.90× and 0.80×); the linear UN
+#: runs gain nothing from a batch and stay one task per record.
+SUITE_BATCH_CASES: tuple[str, ...] = ("on", "lqr")
+#: Cost of a record in a suite batch relative to its own run [-] (MEASURED alike, loop CPU: 0.80–0.90).
+SUITE_BATCH_COST = 0.9
+
+
+def _case_tasks(hazards: Sequence[_StudyTask], shared: _SharedLoadings | None) -> list[_StudyTask]:
+    """The simulation tasks of the hazard tasks: one per (hazard, case), except that the earthquake records
+    of a building under each case of :data:`SUITE_BATCH_CASES` are one task (``suite``)."""
+    tasks: list[_StudyTask] = []
+    suites: dict[tuple[str, str], list[_StudyTask]] = {}
+    for t in hazards:
+        assert t.hazard is not None
+        for c in t.hazard.cases:
+            if t.hazard.hazard.kind == "seismic" and c in SUITE_BATCH_CASES:
+                suites.setdefault((t.building, c), []).append(t)
+            else:
+                tasks.append(replace(t, case=c, loadings=shared, loading_users=len(t.hazard.cases) if shared else 1))
+    for (_, c), members in suites.items():
+        first = members[0]
+        assert first.hazard is not None
+        suite = tuple(m.hazard for m in members if m.hazard is not None) if len(members) > 1 else ()
+        tasks.append(replace(first, case=c, suite=suite, loadings=shared,
+                             loading_users=len(first.hazard.cases) if shared else 1))  # fmt: skip
+    return tasks
 
 
 class _SharedLoadings:
@@ -389,6 +422,9 @@ def _cost(task: _StudyTask) -> float:
     """Relative cost (steps × stories × :data:`CASE_COSTS`) to schedule the longest tasks first."""
     if task.hazard is None:
         return DESIGN_COST
+    if task.suite:
+        return SUITE_BATCH_COST * sum(task_cost(h) / len(h.cases) for h in task.suite) * CASE_COSTS.get(
+            str(task.case), 1.0)
     cases = [task.variant.case] if task.variant is not None else [task.case] if task.case else task.hazard.cases
     per_case = task_cost(task.hazard) / len(task.hazard.cases)
     return per_case * sum(CASE_COSTS.get(c.lower(), 1.0) for c in cases)
@@ -426,6 +462,11 @@ def _memory(task: _StudyTask) -> float:
     """Estimated memory [bytes] of a task while it runs: its largest simulation (they run one by one)."""
     if task.hazard is None:
         return 0.0
+    if task.suite:  # the records run together: one chunk's states for all (CHUNK_VALUES), each one's loads
+        lengths = [task_steps(h) for h in task.suite]
+        n_s = task.hazard.project.model.n
+        longest = max(lengths)
+        return run_memory(str(task.case), longest, n_s) + NONLINEAR_RUN_BYTES[1] * n_s * (sum(lengths) - longest)
     h, n = task.hazard, task.hazard.project.model.n
     steps = task_steps(h)
     cases = (task.variant.case,) if task.variant is not None else (task.case,) if task.case else h.cases
@@ -470,6 +511,8 @@ def _run_study_task(task: _StudyTask, tick: ProgressCallback) -> Any:
         peaks = _run_variant(task.hazard, task.variant)
         tick(f"{task.building} {task.hazard.hazard.name} sensitivity")
         return peaks
+    if task.suite:
+        return _run_suite_case(task, tick)
     cases = None if task.case is None else (task.case,)
     loadings = task.loadings or _SharedLoadings()
     loading = loadings.take(task.hazard, task.loading_users)
@@ -479,6 +522,49 @@ def _run_study_task(task: _StudyTask, tick: ProgressCallback) -> Any:
         return run
     files = write_run_histories(run, *task.histories, writer=task.writer)
     return replace(run, responses={}, history_files=files)
+
+
+def _run_suite_case(task: _StudyTask, tick: ProgressCallback) -> list[HazardRun]:
+    """The runs (one case each) of the earthquake hazards ``task.suite`` under ``task.case``: their records
+    in one batched call (:func:`vfcc.study.case_runner.run_case_batch`, each record for its own length),
+    with their histories written as :func:`_run_study_task` writes a hazard's."""
+    assert task.case is not None
+    source = task.loadings or _SharedLoadings()
+    loadings = [source.take(h, task.loading_users) for h in task.suite]
+    project = task.suite[0].project
+    history = project.numerics.history_dt("seismic") if project.numerics.save_histories else None
+    t0 = time.perf_counter()
+    results = run_case_batch(task.suite[0].case_builder().setup(task.case), loadings, history=history)
+    runtime = (time.perf_counter() - t0) / len(loadings)
+    runs = []
+    for h, ld, result in zip(task.suite, loadings, results, strict=True):
+        tick(f"{project.name} {h.hazard.name} {task.case.upper()}")
+        factor = h.scale_factor if h.scale_factor is not None else ld.scale_factor
+        outcome = HazardOutcome(hazard=h.hazard, excitation_name=ld.excitation.name, source=ld.source, note=ld.note,
+                                scale_factor=factor, results={task.case: result}, runtime=runtime)  # fmt: skip
+        run = _as_hazard_run(task.building, outcome)
+        if task.histories is not None and run.responses:
+            files = write_run_histories(run, *task.histories, writer=task.writer)
+            run = replace(run, responses={}, history_files=files)
+        runs.append(run)
+    return runs
+
+
+def _case_runs(done: Sequence[tuple[_StudyTask, Any]]) -> list[tuple[HazardTask, str, HazardRun]]:
+    """(hazard task, case, run) of every simulation task's result (a suite task gives one per hazard)."""
+    out: list[tuple[HazardTask, str, HazardRun]] = []
+    for u, r in done:
+        if u.suite and u.case is not None:
+            out += [(h, u.case, run) for h, run in zip(u.suite, r, strict=True)]
+        elif u.hazard is not None and u.case is not None:
+            out.append((u.hazard, u.case, r))
+    return out
+
+
+def _hazard_parts(case_runs: Sequence[tuple[HazardTask, str, HazardRun]], hazard: HazardTask) -> list[HazardRun]:
+    """The runs of ``hazard``'s cases among ``case_runs`` (:func:`_case_runs`), in the order of its cases."""
+    mine = [(hazard.cases.index(c), r) for h, c, r in case_runs if h is hazard]
+    return [r for _, r in sorted(mine, key=lambda item: item[0])]
 
 
 def _merged_run(parts: Sequence[HazardRun]) -> HazardRun:
@@ -682,8 +768,7 @@ def run_study(
         # every case of every hazard is a task of its own (the longest no longer holds up its hazard's others);
         # on threads its cases share the hazard's loading (a case starts once it is built, others meanwhile)
         shared = _SharedLoadings() if workers > 1 and executor == "threads" else None
-        tasks = [replace(t, case=c, loadings=shared, loading_users=len(t.hazard.cases) if shared else 1)
-                 for t in hazards if t.hazard is not None for c in t.hazard.cases]  # fmt: skip
+        tasks = _case_tasks(hazards, shared)
         plans: dict[int, list[_SensitivityRow]] = {}
         for i, t in enumerate(hazards):  # each re-run is a task of its own (both cores share them)
             assert t.hazard is not None
@@ -691,14 +776,15 @@ def run_study(
             variants = dict.fromkeys(v for row in plans[i] for v in row.runs if not _is_base(v, t.hazard.hazard))
             tasks += [_StudyTask(t.building, cfg, t.hazard, v) for v in variants]
         tasks += [_StudyTask(b, cfg) for b in cfg.buildings if cfg.run_design and b not in designs]
-        ready = None if shared is None else lambda t: t.hazard is None or t.case is None or shared.ready(t.hazard)
+        ready = None if shared is None else lambda t: (
+            t.hazard is None or t.case is None or all(shared.ready(h) for h in t.suite or (t.hazard,)))
         in_process = executor == "threads" or workers == 1  # (on processes, designs arrive with the results)
         task_fn = partial.run_task if partial is not None and in_process else _run_study_task
         results = run_tasks(task_fn, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
                             memory=_memory, memory_budget=STUDY_MEMORY_BUDGET, ready=ready)  # fmt: skip
     done = list(zip(tasks, results, strict=True))
-    runs = {i: _merged_run([r for u, r in done if u.hazard is t.hazard and u.case is not None])
-            for i, t in enumerate(hazards)}  # fmt: skip
+    case_runs = _case_runs(done)
+    runs = {i: _merged_run(_hazard_parts(case_runs, t.hazard)) for i, t in enumerate(hazards) if t.hazard is not None}
     designs.update({t.building: r for t, r in done if t.hazard is None})
     sensitivity: list[dict[str, object]] = []
     for i, rows in plans.items():
