@@ -203,7 +203,8 @@ BandArrays = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 #: Columns per group of :func:`band_matvec_plus` (one pass over the group's band of the output).
 BAND_GROUP = 4
-#: A group's band starts at a multiple of this many rows (whole vectors of the output).
+#: A group's band starts and ends at a multiple of this many rows (or at the last row): whole vectors of
+#: the output, so that the compiled product has no scalar remainder loop per group.
 BAND_ALIGN = 8
 
 
@@ -211,9 +212,11 @@ class ColumnBands:
     """A matrix stored by groups of :data:`BAND_GROUP` columns, each with the band of rows it touches.
 
     Attributes: ``values`` (groups · BAND_GROUP, rows), the transposed matrix padded with zero columns,
-    ``start`` / ``end`` (groups) the band [start, end) of rows where a column of the group has a kept
-    entry; ``shape`` of the matrix. ``out = M x`` costs Σ (end − start) · BAND_GROUP multiply-adds and
-    reads x at groups · BAND_GROUP positions (x is padded to that length).
+    ``start`` / ``end`` (groups) the band [start, end) of rows that holds every kept entry of the group's
+    columns, widened to multiples of :data:`BAND_ALIGN` rows (or to the last row); ``shape`` of the
+    matrix. ``out = M x`` costs Σ (end − start) · BAND_GROUP multiply-adds and reads x at
+    groups · BAND_GROUP positions (x is padded to that length). The zeros of a band add exactly 0 to a
+    finite sum, so the widening changes no result.
     """
 
     def __init__(self, matrix: FloatArray, keep: np.ndarray) -> None:
@@ -227,7 +230,7 @@ class ColumnBands:
             hit = np.flatnonzero(keep[:, g * BAND_GROUP : (g + 1) * BAND_GROUP].any(axis=1))
             if hit.size:
                 self.start[g] = hit[0] - hit[0] % BAND_ALIGN
-                self.end[g] = hit[-1] + 1
+                self.end[g] = min(-(-(hit[-1] + 1) // BAND_ALIGN) * BAND_ALIGN, rows)
         self.shape = (rows, cols)
 
     @property
