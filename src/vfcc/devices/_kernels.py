@@ -365,8 +365,9 @@ def bumper_pass(
     """Adds the rubber bumper forces of one step to ``force``; records the indentations (eqs. 1–2).
 
     Most steps have no node in contact: one branch-free (vectorised) test over all nodes against
-    ``limits`` (:func:`contact_limits`) finds that, and then only the indentations and impact velocities
-    are reset (what :func:`_bumper_core` returns out of contact): the same results as the per-node pass.
+    ``limits`` (:func:`contact_limits`) finds that. A node out of contact only gets its indentation and
+    impact velocity reset (what :func:`_bumper_core` returns out of contact); the contact law runs for
+    the nodes in contact alone: the same results as the per-node pass.
     """
     upper = limits[0]
     lower = limits[1]
@@ -379,12 +380,13 @@ def bumper_pass(
             v_imp[j] = 0.0 if has_bump[j] else v_imp[j]
         return
     for j in range(xc.shape[0]):
-        if has_bump[j]:
+        if (xc[j] > upper[j]) | (xc[j] < lower[j]):  # in contact (limits are ±inf without a bumper)
             fb, xr, v_imp[j] = _bumper_core(xc[j], vc[j], v_imp[j], bump, j)
             force[j] += fb
             indent[j] = xr
         else:
             indent[j] = 0.0
+            v_imp[j] = 0.0 if has_bump[j] else v_imp[j]
 
 
 #: Steps per block of :func:`energy_kernel` (its transposed block of states stays in L1).
