@@ -608,7 +608,8 @@ def _figure_specs(result: StudyResult, *, final: bool = True) -> Iterator[_Figur
     """The report's figures, in report order, whose data ``result`` holds.
 
     ``final=False``: ``result`` is a partial result (:func:`vfcc.study.runner.run_study`'s ``on_partial``):
-    the figures of designs not done yet and the profile figures (they need the runs) are left out.
+    the figures of designs not done yet and the profile figures of buildings whose runs are not all done
+    (a partial result holds a building's runs once they are all done) are left out.
     """
     from vfcc.design.figures import design_figure
     from vfcc.devices.figures import figure_2
@@ -634,11 +635,11 @@ def _figure_specs(result: StudyResult, *, final: bool = True) -> Iterator[_Figur
         yield _FigureSpec(f"figure{number}_design_{building}",
                           f"Figure {number}: predicted peak responses against f, {building}", (cfg, design),
                           partial(design_figure, design, paper=get_preset(building).paper))  # type: ignore[arg-type]  # fmt: skip
-    if not final:
-        return
     for building in cfg.buildings:
         number = 8 if building == "sac9" else 9
         runs = tuple(r for r in result.runs if r.building == building)
+        if not final and not runs:
+            continue  # its simulations are not all done yet
         yield _FigureSpec(f"figure{number}_profiles_{building}", f"Figure {number}: peak response profiles, "
                           f"{building}", (cfg, *runs), partial(profile_figure, result, building))  # fmt: skip
 
