@@ -54,15 +54,17 @@ def _difference(a: object, b: object, name: str) -> str:
             f"of {pa.shape[:2]}; {files}")
 
 
-def test_partial_results_hold_the_final_objects_and_no_runs(early: tuple[StudyResult, list[StudyResult],
-                                                                         list[str], Path]) -> None:  # fmt: skip
+def test_partial_results_hold_the_final_objects_and_a_buildings_runs_once_all_done(
+    early: tuple[StudyResult, list[StudyResult], list[str], Path],
+) -> None:
     result, partials, _, _ = early
-    assert len(partials) == 2  # after the set-up, after the design task
-    first, last = partials
-    assert not first.designs and last.designs["sac9"] is result.designs["sac9"]
+    assert len(partials) == 3  # after the set-up, then after the design task and the building's last case
+    assert not partials[0].designs and partials[0].runs == () and partials[-1].designs["sac9"] is result.designs["sac9"]
+    assert [len(p.runs) for p in partials] in ([0, 0, 2], [0, 2, 2])  # (the design and the runs in either order)
     for p in partials:
-        assert p.runs == () and p.sensitivity == [] and np.isnan(p.runtime) and p.config is result.config
+        assert p.sensitivity == [] and np.isnan(p.runtime) and p.config is result.config
         assert p.connections["sac9"] is result.connections["sac9"] and p.suites["sac9"] is result.suites["sac9"]
+        assert all(a is b for a, b in zip(p.runs, result.runs, strict=False))  # the final result's runs
 
 
 def test_figures_drawn_beside_the_study_are_the_pixels_of_a_report_drawn_after_it(
@@ -71,7 +73,8 @@ def test_figures_drawn_beside_the_study_are_the_pixels_of_a_report_drawn_after_i
     from PIL import Image
 
     result, _, submitted, out = early
-    assert submitted == ["figure2_lugre_loops", "figure5_spectra_sac9", "figure6_design_sac9"]  # before the runs
+    assert submitted[:2] == ["figure2_lugre_loops", "figure5_spectra_sac9"]  # after the set-up
+    assert sorted(submitted[2:]) == ["figure6_design_sac9", "figure8_profiles_sac9"]  # (each once its data are done)
     write_report(result, tmp_path)  # all figures drawn after the study
     names = sorted(p.name for p in (tmp_path / "figures").iterdir())
     assert names == sorted(p.name for p in (out / "figures").iterdir()) and len(names) == 4
@@ -133,10 +136,10 @@ def test_a_figure_that_fails_to_build_early_is_left_to_the_report(
     monkeypatch.setattr(vfcc.design.figures, "design_figure", broken)
     with FigureRenderer(1, ("png",), 300) as renderer:
         figures = ReportFigures(renderer)
-        figures.update(replace(partials[1], connections={}, suites={}))  # the study goes on
+        figures.update(replace(partials[-1], connections={}, suites={}, runs=()))  # the study goes on
         assert figures.data == {}
         with pytest.raises(ValueError, match="no figure"):
-            figures.update(replace(partials[1], connections={}, suites={}), final=True)
+            figures.update(replace(partials[-1], connections={}, suites={}, runs=()), final=True)
 
 
 def _helpers_seen(monkeypatch: pytest.MonkeyPatch) -> list[object]:

@@ -682,23 +682,53 @@ class _PartialResults:
                  designs: dict[str, object]) -> None:  # fmt: skip
         self.on_partial, self.cfg, self.connections, self.suites = on_partial, cfg, connections, suites
         self.designs = dict(designs)
+        self.runs: dict[int, HazardRun] = {}  # id(HazardTask) -> its run, once its building's cases are all done
+        self._hazards: list[_StudyTask] = []
+        self._cases: dict[str, list[_StudyTask]] = {}  # building -> its case tasks, in task order
+        self._done: dict[int, tuple[_StudyTask, Any]] = {}  # id(case task) -> (it, its result)
         self._lock = threading.Lock()
 
+    def expect(self, hazards: Sequence[_StudyTask], tasks: Sequence[_StudyTask]) -> None:
+        """The study's hazard tasks (in order) and its tasks: :meth:`run_task` merges a building's runs and
+        calls :meth:`notify` once its case tasks are done."""
+        self._hazards = list(hazards)
+        for t in tasks:
+            if t.hazard is not None and t.case is not None:
+                self._cases.setdefault(t.building, []).append(t)
+
     def notify(self) -> None:
-        """``on_partial`` of the config, connections, suites and designs so far (no runs, NaN runtime)."""
+        """``on_partial`` of the config, connections, suites and designs so far and the runs of the buildings
+        whose cases are all done (no sensitivity rows, NaN runtime)."""
         with self._lock:
-            self.on_partial(StudyResult(config=self.cfg, runs=(), suites=dict(self.suites),
+            runs = tuple(self.runs[id(t.hazard)] for t in self._hazards if id(t.hazard) in self.runs)
+            self.on_partial(StudyResult(config=self.cfg, runs=runs, suites=dict(self.suites),
                                         connections=dict(self.connections), designs=dict(self.designs),
                                         sensitivity=[], runtime=float("nan")))  # fmt: skip
 
     def run_task(self, task: _StudyTask, tick: ProgressCallback) -> Any:
-        """:func:`_run_study_task`, then :meth:`notify` when it was a design."""
+        """:func:`_run_study_task`, then :meth:`notify` when it was a design or its building's last case."""
         out = _run_study_task(task, tick)
         if task.hazard is None:
             with self._lock:
                 self.designs[task.building] = out
             self.notify()
+        elif task.case is not None and self._building_done(task, out):
+            self.notify()
         return out
+
+    def _building_done(self, task: _StudyTask, result: Any) -> bool:
+        """Keep a case task's result; when it was its building's last, merge the building's runs (as
+        :func:`run_study` does) into :attr:`runs` and return True."""
+        with self._lock:
+            self._done[id(task)] = (task, result)
+            cases = self._cases.get(task.building, [])
+            if not all(id(t) in self._done for t in cases):
+                return False
+            case_runs = _case_runs([self._done[id(t)] for t in cases])
+            for h in self._hazards:
+                if h.building == task.building and h.hazard is not None:
+                    self.runs[id(h.hazard)] = _merged_run(_hazard_parts(case_runs, h.hazard))
+            return True
 
 
 def run_study(
@@ -729,10 +759,11 @@ def run_study(
         ``"processes"`` (:func:`vfcc.study.executor.run_tasks`).
     on_partial:
         Called with what the study holds before its simulations end, e.g. to draw figures beside them: a
-        :class:`StudyResult` with no runs, no sensitivity rows and a NaN runtime, holding the config, the
-        connections, the suites and the designs so far (the final result holds the same objects). Called
-        after the set-up, and after each design task when the tasks run in this process (threads or one
-        worker; from the thread that ran the task, one call at a time); what it raises stops the study. None: not
+        :class:`StudyResult` with no sensitivity rows and a NaN runtime, holding the config, the connections,
+        the suites, the designs so far and the runs of each building whose simulations are all done (the
+        final result holds the same objects). Called after the set-up, and when the tasks run in this
+        process (threads or one worker) after each design task and after each building's last simulation
+        (from the thread that ran the task, one call at a time); what it raises stops the study. None: not
         called.
     """
     cfg = config or StudyConfig()
@@ -780,11 +811,15 @@ def run_study(
             t.hazard is None or t.case is None or all(shared.ready(h) for h in t.suite or (t.hazard,)))
         in_process = executor == "threads" or workers == 1  # (on processes, designs arrive with the results)
         task_fn = partial.run_task if partial is not None and in_process else _run_study_task
+        if partial is not None:
+            partial.expect(hazards, tasks)
         results = run_tasks(task_fn, tasks, workers=workers, cost=_cost, progress=progress, executor=executor,
                             memory=_memory, memory_budget=STUDY_MEMORY_BUDGET, ready=ready)  # fmt: skip
     done = list(zip(tasks, results, strict=True))
     case_runs = _case_runs(done)
-    runs = {i: _merged_run(_hazard_parts(case_runs, t.hazard)) for i, t in enumerate(hazards) if t.hazard is not None}
+    merged: dict[int, HazardRun] = {} if partial is None else partial.runs  # (the objects on_partial was given)
+    runs = {i: merged[id(t.hazard)] if id(t.hazard) in merged else _merged_run(_hazard_parts(case_runs, t.hazard))
+            for i, t in enumerate(hazards) if t.hazard is not None}  # fmt: skip
     designs.update({t.building: r for t, r in done if t.hazard is None})
     sensitivity: list[dict[str, object]] = []
     for i, rows in plans.items():
