@@ -28,6 +28,11 @@ the folder), the study's runtime and the tail after it (``elapsed − runtime``:
 code draws partly beside the study), the figures' pixels and the tables compared.
 Writes ``results/bench_figures_reproduce.json``.
 
+With ``--overlap``, instead (this tree only): a fresh process imports what ``vfcc reproduce`` imports before its
+study and starts a figure helper, the helper first (as ``vfcc reproduce`` does now) or after the imports (as it
+did), interleaved (``--repeats`` pairs), until the helper has drawn a small figure: the wall until both are
+ready. Writes ``results/bench_figures_overlap.json``.
+
 Writes ``results/bench_figures.json``.
 """
 
@@ -97,6 +102,49 @@ def _report(result: Path, out: Path, processes: int | None, prestart: bool = Fal
     own, helpers = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     print(json.dumps({"wall": wall, "cpu": cpu, "helpers_cpu": helpers.ru_utime + helpers.ru_stime,
                       "rss_MB": own.ru_maxrss / 1024, "helper_rss_MB": helpers.ru_maxrss / 1024}))  # fmt: skip
+
+
+def _overlap(order: str) -> None:
+    """Child: the study's imports and the figure helper's start in ``order`` (``"helper first"``, as ``vfcc
+    reproduce`` does now, or ``"imports first"``, as it did), until the helper has drawn a small figure; prints
+    one JSON line: wall until the imports are done and until both are ready [s], CPU of this process [s]."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    from vfcc.report.render import FIGURE_DPI, FigureRenderer
+
+    renderer = FigureRenderer(1, ("png",), FIGURE_DPI)
+    if order == "helper first":
+        renderer.__enter__()
+    import vfcc.study.report  # (what `vfcc reproduce` imports before its study)
+    import vfcc.study.runner  # noqa: F401
+
+    imports = time.perf_counter() - t0
+    if order != "helper first":
+        renderer.__enter__()
+    from matplotlib.figure import Figure
+
+    renderer.submit("probe", Figure(figsize=(1.0, 1.0)))
+    list(renderer.results())  # the helper has imported matplotlib, warmed up and drawn it
+    ready = time.perf_counter() - t0
+    renderer.__exit__(None, None, None)
+    print(json.dumps({"imports": imports, "ready": ready, "cpu": time.process_time() - c0}))
+
+
+def overlap_main(args: argparse.Namespace, record: Any) -> None:
+    """``--overlap``: the helper started before or after the study's imports, interleaved, this tree only."""
+    orders = ("imports first", "helper first")
+    runs: dict[str, list[dict[str, float]]] = {o: [] for o in orders}
+    for i in range(args.repeats):
+        for order in orders:
+            m = json.loads(_child(SRC, "--overlap-child", order))
+            m["load"] = os.getloadavg()[0]
+            runs[order].append(m)
+            record.time(f"overlap {order} ready", m["ready"])
+            print(f"{order} #{i + 1}: " + ", ".join(f"{k} {v:.2f}" for k, v in m.items()), flush=True)
+    best = {o: min(m["ready"] for m in ms) for o, ms in runs.items()}
+    record.result("runs", runs)
+    record.ratio("imports and helper ready: imports first / helper first", best["imports first"] / best["helper first"])
+    print(f"ready, best: {best}; imports first / helper first = {best['imports first'] / best['helper first']:.2f}")
+    record.write()
 
 
 def _child(src: Path, *args: str) -> str:
@@ -199,10 +247,16 @@ def main() -> None:
     parser.add_argument("--result", type=Path, default=Path(tempfile.gettempdir()) / "vfcc_bench_figures.pkl",
                         help="pickled study result (built once, then reused)")  # fmt: skip
     parser.add_argument("--reproduce", action="store_true", help="time `vfcc reproduce` of both trees instead")
+    parser.add_argument("--overlap", action="store_true", help="time the study's imports and the figure helper's "
+                        "start, helper first (as `vfcc reproduce` now) or after them (as before), this tree only")
     parser.add_argument("--reproduce-args", default="", help="more options of `vfcc reproduce`, e.g. a short study "
                         "('--building sac9 --wind-duration 2 --record-duration 2 --no-histories': its head and "
                         "figures weigh more)")  # fmt: skip
     args = parser.parse_args()
+    if args.overlap:
+        overlap_main(args, Record("bench_figures_overlap", "the figure helper started before / after vfcc "
+                                                           "reproduce's study imports: wall until both are ready"))
+        return
     if args.reproduce:
         reproduce_main(args, Record("bench_figures_reproduce", "vfcc reproduce, reference vs this: wall, CPU, peak "
                                                                "RSS, the tail after the study"))  # fmt: skip
@@ -259,6 +313,8 @@ def main() -> None:
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--build"]:
         _build(Path(sys.argv[2]), sys.argv[3])
+    elif sys.argv[1:2] == ["--overlap-child"]:
+        _overlap(sys.argv[2])
     elif sys.argv[1:2] == ["--report"]:
         option = sys.argv[5] if sys.argv[4:5] == ["--processes"] else None
         _report(Path(sys.argv[2]), Path(sys.argv[3]), None if option in (None, "prestart") else int(option),
