@@ -17,6 +17,7 @@ Parameter rows follow the ``P_*`` columns of :mod:`vfcc.devices.lugre` and the `
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -28,6 +29,14 @@ _CAP, _S0, _S1, _S2, _RATIO, _VS, _VD, _MIN, _TAU, _SCALE, _RATE = 0, 1, 2, 3, 4
 # Bumper columns (vfcc.devices.bumper.B_*)
 _GAP, _KR, _EXP, _XU, _KRY, _CR0, _DAMPED, _POS, _NEG, _MODEL = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 _MIN_IMPACT_VELOCITY = 1e-6
+#: numba options of kernels that allocate nothing, compiled without numba's reference counting: a call
+#: then costs no atomic increment and decrement of each array argument (the per-step device passes,
+#: ≈ 0.2 µs per step for the three of sac20's 40 nodes; the results are the same). A function they call
+#: inherits this unless it sets its own (:data:`COUNTED`).
+UNCOUNTED: dict[str, Any] = {"_nrt": False}
+#: numba options of a kernel that needs the runtime (allocations, BLAS) even when called from an
+#: :data:`UNCOUNTED` one.
+COUNTED: dict[str, Any] = {"_nrt": True}
 _EXP_CUT = 6.5
 
 
@@ -73,7 +82,7 @@ def lugre_step(z: float, v: float, level: float, p: np.ndarray, dt: float) -> tu
     return _lugre_core(z, v, level, p.reshape(1, p.shape[0]), 0, dt)
 
 
-@njit(cache=True)
+@njit(cache=True, **UNCOUNTED)
 def _bumper_core(x: float, v: float, v_imp: float, t: np.ndarray, j: int) -> tuple[float, float, float]:
     """Bumper force, indentation and impact velocity for row ``j`` of the bumper table ``t``."""
     gap = t[j, _GAP]
@@ -220,7 +229,7 @@ def exp_neg(x: float) -> float:
     return _EXP_TABLE[i] * p
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy", **UNCOUNTED)
 def controller_commands(
     kind: int,
     q: np.ndarray,
@@ -274,7 +283,7 @@ def controller_commands(
             command[j] = 0.0
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy", **UNCOUNTED)
 def friction_pass(
     vc: np.ndarray,
     command: np.ndarray,
@@ -357,7 +366,7 @@ def contact_limits(bump: np.ndarray, has_bump: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy", **UNCOUNTED)
 def bumper_pass(
     xc: np.ndarray, vc: np.ndarray, bump: np.ndarray, has_bump: np.ndarray, limits: np.ndarray,
     v_imp: np.ndarray, force: np.ndarray, indent: np.ndarray,

@@ -270,7 +270,7 @@ def balanced_scale(square: FloatArray) -> FloatArray:
     return np.asarray(scale, dtype=float)
 
 
-@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy", **dkn.UNCOUNTED)
 def seg_matvec(matrix: SegArrays, x: FloatArray, out: FloatArray) -> None:  # pragma: no cover
     """out = M x for a row-segmented M (``matrix`` = :meth:`Segmented.arrays`)."""
     row_ptr, col, off, length, values = matrix
@@ -284,7 +284,7 @@ def seg_matvec(matrix: SegArrays, x: FloatArray, out: FloatArray) -> None:  # pr
         out[i] = s
 
 
-@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy", **dkn.UNCOUNTED)
 def band_matvec_plus(matrix: BandArrays, x: FloatArray, add: FloatArray, out: FloatArray) -> None:  # pragma: no cover
     """out = M x + ``add`` for a column-banded M (``matrix`` = :meth:`ColumnBands.arrays`; x of its width)."""
     values, start, end = matrix
@@ -302,7 +302,7 @@ def band_matvec_plus(matrix: BandArrays, x: FloatArray, add: FloatArray, out: Fl
 DRIVE_BLOCK = 256
 
 
-@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy", **dkn.COUNTED)
 def load_drive_block(
     u: FloatArray, g0t: FloatArray, g1t: FloatArray, k: int, buf0: FloatArray, buf1: FloatArray
 ) -> int:  # pragma: no cover
@@ -330,12 +330,15 @@ def load_drive_block(
 def _store_device_state(
     z: FloatArray, level: FloatArray, v_imp: FloatArray, cstate: FloatArray, out: FloatArray
 ) -> None:  # pragma: no cover
-    """out = [z | level | v_imp | cstate] (the layout of the loops' ``device_state``)."""
+    """out = [z | level | v_imp | cstate] (the layout of the loops' ``device_state``; loops, which
+    allocate nothing)."""
     nc = z.shape[0]
-    out[:nc] = z
-    out[nc : 2 * nc] = level
-    out[2 * nc : 3 * nc] = v_imp
-    out[3 * nc :] = cstate
+    for j in range(nc):
+        out[j] = z[j]
+        out[nc + j] = level[j]
+        out[2 * nc + j] = v_imp[j]
+    for j in range(cstate.shape[0]):
+        out[3 * nc + j] = cstate[j]
 
 
 def device_state0(n_rec: int, level0: FloatArray, ctrl_state0: FloatArray) -> FloatArray:
@@ -412,107 +415,127 @@ def nonlinear_kernel(
 
     Shapes: u (B, nt, m), s0 (B, N); outputs states (B, nt, N), forces / commands / indents (B, nt, nc).
     """
-    n_rec, nt, m = u.shape
     n_s = s0.shape[1]
     nc = forces.shape[2]
-    state_pos, force_pos, u0_pos, u1_pos = layout
+    state_pos = layout[0]
     n_w = max(step[0].shape[0], ctrl[0].shape[0])  # ≥ the products' (padded) widths and every position
     for positions in layout:
         for p in positions:
             n_w = max(n_w, p + 1)
-    w_cur = np.zeros(n_w)  # w_k; the step writes s_{k+1} into the first slots of w_next
-    w_next = np.zeros(n_w)
     read_w = np.empty(read_index.shape[0], dtype=np.int64)  # positions in w of [x_c; ẋ_c]
     for j in range(read_index.shape[0]):
         read_w[j] = state_pos[read_index[j]]
-    no_drive = np.zeros(n_s)
-    y = np.empty(2 * nc)
-    q = np.zeros(max(ctrl[0].shape[1], nc))
-    no_q = np.zeros(q.shape[0])
-    z = np.empty(nc)
-    level = np.empty(nc)
-    v_imp = np.empty(nc)
+    n_q = max(ctrl[0].shape[1], nc)
+    n_drive = DRIVE_BLOCK if load_t[0].shape[0] else 0  # 0: the loads are in the step product
+    work = (  # the scratch vectors of _record_steps, in its order
+        np.zeros(n_w), np.zeros(n_w),  # w_k (the step writes s_{k+1} into the first slots of w_{k+1})
+        np.empty(2 * nc), np.zeros(n_q), np.zeros(n_q),  # y = [x_c; ẋ_c], q, a zero q
+        np.empty(nc), np.empty(nc), np.empty(nc),  # z, friction level, impact velocity
+        np.empty(device_state.shape[1] - 3 * nc),  # controller state
+        np.zeros(max(meas[0].shape[0] - 1, 0)), np.zeros(obs_gamma.shape[1]),  # LQG: sensors, estimator input,
+        np.zeros(obs_phi.shape[0]), np.zeros(nc),  # next estimate, estimated ẋ_c
+        np.zeros((n_drive, n_s)), np.zeros((n_drive, n_s)), np.zeros(n_s),  # the loads' drive blocks, no drive
+    )  # fmt: skip
+    maps = (step, row_state, layout, read_w, read, ctrl, load_t)
+    law = (kind, ctrl_params, nodes, decay, bump, has_bump, limits, dt)
+    estimator = (obs_phi, obs_gamma, meas, vel0)
+    for b in range(u.shape[0]):
+        record = (u[b], s0[b], noise[b], device_state[b], states[b], forces[b], commands[b], indents[b])
+        _record_steps(maps, law, estimator, record, work)
+
+
+@njit(cache=True, nogil=True, fastmath=_FASTMATH, error_model="numpy", **dkn.UNCOUNTED)
+def _record_steps(
+    maps: tuple, law: tuple, estimator: tuple, record: tuple, work: tuple
+) -> None:  # pragma: no cover
+    """The time steps of one record for :func:`nonlinear_kernel` (its arguments grouped; ``work``: its
+    scratch vectors). Compiled without numba's reference counting (:data:`vfcc.devices._kernels.UNCOUNTED`:
+    it allocates nothing), so that the views and calls of each step cost no atomic increments and
+    decrements."""
+    step, row_state, layout, read_w, read, ctrl, load_t = maps
+    kind, ctrl_params, nodes, decay, bump, has_bump, limits, dt = law
+    obs_phi, obs_gamma, meas, vel0 = estimator
+    u, s0, noise, dev, states, forces, commands, indents = record
+    w_cur, w_next, y, q, no_q, z, level, v_imp, cstate, y_meas, obs_in, x_next, v_hat, drive, drive1, no_drive = work
+    nt, m = u.shape
+    n_s = s0.shape[0]
+    nc = forces.shape[1]
+    state_pos, force_pos, u0_pos, u1_pos = layout
+    g0t, g1t = load_t
+    m_drive = g0t.shape[0]
     xc = y[:nc]
     vc = y[nc:]
-    gather = read_index.shape[0] > 0
+    gather = read_w.shape[0] > 0
     control = ctrl[0].shape[1] > 0
     lqg = kind == dkn.KIND_CLIPPED_LQG
     n_hat = obs_phi.shape[0]
-    ny = meas[0].shape[0] - 1
-    y_meas = np.zeros(max(ny, 0))
-    obs_in = np.zeros(obs_gamma.shape[1])
-    x_next = np.zeros(n_hat)
-    v_hat = np.zeros(nc)
-    g0t, g1t = load_t
-    m_drive = g0t.shape[0]  # 0: the loads are in the step product
-    drive = np.zeros((DRIVE_BLOCK if m_drive else 0, n_s))
-    drive1 = np.zeros((DRIVE_BLOCK if m_drive else 0, n_s))
-    for b in range(n_rec):
-        dev = device_state[b]
-        z[:] = dev[:nc]
-        level[:] = dev[nc : 2 * nc]
-        v_imp[:] = dev[2 * nc : 3 * nc]
-        cstate = dev[3 * nc :].copy()
-        w_cur[:] = 0.0
-        w_next[:] = 0.0
-        for i in range(n_s):
-            w_cur[state_pos[i]] = s0[b, i]
-        states[b, 0] = s0[b]
-        block_start = block_end = 0
-        for k in range(nt):
-            if m_drive > 0 and k == block_end and k < nt - 1:
-                block_start = k
-                block_end = k + load_drive_block(u[b], g0t, g1t, k, drive, drive1)
-            if k == nt - 1:  # the state a continued run starts from
-                _store_device_state(z, level, v_imp, cstate, dev)
-            if gather:
-                for j in range(2 * nc):
-                    y[j] = w_cur[read_w[j]]
-            else:  # modal: the states are the first slots of w, in their own order
-                seg_matvec(read, w_cur, y)
-            if control:
-                band_matvec_plus(ctrl, w_cur, no_q, q)
-            fk = forces[b, k]
-            if lqg:  # F_req = −G_f X̂ and the estimated ẋ_c
-                for j in range(nc):
-                    acc = 0.0
-                    for i in range(n_hat):
-                        acc += ctrl_params[j, i] * cstate[i]
-                    q[j] = acc
-                    v_hat[j] = cstate[vel0 + j]
-                dkn.controller_commands(kind, q, v_hat, nodes, ctrl_params, cstate, dt, commands[b, k])
-            else:
-                dkn.controller_commands(kind, q, vc, nodes, ctrl_params, cstate, dt, commands[b, k])
-            dkn.friction_pass(vc, commands[b, k], nodes, decay, dt, z, level, fk)
-            dkn.bumper_pass(xc, vc, bump, has_bump, limits, v_imp, fk, indents[b, k])
-            if k == nt - 1:
-                break
+    ny = y_meas.shape[0]
+    for j in range(nc):  # loops, not slice assignments (those allocate a temporary)
+        z[j] = dev[j]
+        level[j] = dev[nc + j]
+        v_imp[j] = dev[2 * nc + j]
+    for j in range(cstate.shape[0]):
+        cstate[j] = dev[3 * nc + j]
+    w_cur[:] = 0.0
+    w_next[:] = 0.0
+    for i in range(n_s):
+        w_cur[state_pos[i]] = s0[i]
+        states[0, i] = s0[i]
+    block_start = block_end = 0
+    for k in range(nt):
+        if m_drive > 0 and k == block_end and k < nt - 1:
+            block_start = k
+            block_end = k + load_drive_block(u, g0t, g1t, k, drive, drive1)
+        if k == nt - 1:  # the state a continued run starts from
+            _store_device_state(z, level, v_imp, cstate, dev)
+        if gather:
+            for j in range(2 * nc):
+                y[j] = w_cur[read_w[j]]
+        else:  # modal: the states are the first slots of w, in their own order
+            seg_matvec(read, w_cur, y)
+        if control:
+            band_matvec_plus(ctrl, w_cur, no_q, q)
+        fk = forces[k]
+        if lqg:  # F_req = −G_f X̂ and the estimated ẋ_c
             for j in range(nc):
-                w_cur[force_pos[j]] = fk[j]
-            if lqg or m_drive == 0:  # the loads in the step product; the sensors read u_k
-                for c in range(m):
-                    w_cur[u0_pos[c]] = u[b, k, c]
-                    w_cur[u1_pos[c]] = u[b, k + 1, c]
-            if lqg:  # sensors, then the estimator step
-                seg_matvec(meas, w_cur, y_meas)
-                for j in range(nc):
-                    obs_in[j] = fk[j] + noise[b, k, j]
-                for r in range(ny):
-                    obs_in[nc + r] = y_meas[r] + noise[b, k, nc + r]
+                acc = 0.0
                 for i in range(n_hat):
-                    acc = 0.0
-                    for j in range(n_hat):
-                        acc += obs_phi[i, j] * cstate[j]
-                    for j in range(obs_in.shape[0]):
-                        acc += obs_gamma[i, j] * obs_in[j]
-                    x_next[i] = acc
-                for i in range(n_hat):
-                    cstate[i] = x_next[i]
-            band_matvec_plus(step, w_cur, drive[k - block_start] if m_drive > 0 else no_drive, w_next[:n_s])
-            sn = states[b, k + 1]
-            for r in range(n_s):
-                sn[row_state[r]] = w_next[r]
-            w_cur, w_next = w_next, w_cur
+                    acc += ctrl_params[j, i] * cstate[i]
+                q[j] = acc
+                v_hat[j] = cstate[vel0 + j]
+            dkn.controller_commands(kind, q, v_hat, nodes, ctrl_params, cstate, dt, commands[k])
+        else:
+            dkn.controller_commands(kind, q, vc, nodes, ctrl_params, cstate, dt, commands[k])
+        dkn.friction_pass(vc, commands[k], nodes, decay, dt, z, level, fk)
+        dkn.bumper_pass(xc, vc, bump, has_bump, limits, v_imp, fk, indents[k])
+        if k == nt - 1:
+            break
+        for j in range(nc):
+            w_cur[force_pos[j]] = fk[j]
+        if lqg or m_drive == 0:  # the loads in the step product; the sensors read u_k
+            for c in range(m):
+                w_cur[u0_pos[c]] = u[k, c]
+                w_cur[u1_pos[c]] = u[k + 1, c]
+        if lqg:  # sensors, then the estimator step
+            seg_matvec(meas, w_cur, y_meas)
+            for j in range(nc):
+                obs_in[j] = fk[j] + noise[k, j]
+            for r in range(ny):
+                obs_in[nc + r] = y_meas[r] + noise[k, nc + r]
+            for i in range(n_hat):
+                acc = 0.0
+                for j in range(n_hat):
+                    acc += obs_phi[i, j] * cstate[j]
+                for j in range(obs_in.shape[0]):
+                    acc += obs_gamma[i, j] * obs_in[j]
+                x_next[i] = acc
+            for i in range(n_hat):
+                cstate[i] = x_next[i]
+        band_matvec_plus(step, w_cur, drive[k - block_start] if m_drive > 0 else no_drive, w_next[:n_s])
+        sn = states[k + 1]
+        for r in range(n_s):
+            sn[row_state[r]] = w_next[r]
+        w_cur, w_next = w_next, w_cur
 
 
 #: Lanes (nodes × records) that the device passes of :func:`nonlinear_kernel_lockstep` take at a time: the
