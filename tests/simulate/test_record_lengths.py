@@ -92,14 +92,18 @@ def test_a_shorter_record_gets_no_free_vibration() -> None:
     assert np.all(np.abs(carry[b] - alone_state[0]) <= 1e-9 * scale.max())
 
 
-@pytest.mark.parametrize(("case", "keep_every"), [("lqr", 1), ("lqr", 10), ("on", 10), ("lqg", 10)])
-def test_simulate_separate_returns_what_each_single_run_returns(case: str, keep_every: int) -> None:
+@pytest.mark.parametrize(("case", "keep_every", "energy"),
+                         [("lqr", 1, True), ("lqr", 10, True), ("on", 10, True), ("lqg", 10, True), ("lqr", 10, False),
+                          ("mhf", 7, False)])  # fmt: skip
+def test_simulate_separate_returns_what_each_single_run_returns(case: str, keep_every: int, energy: bool) -> None:
     """``simulate(model, records, separate=True)`` gives one Dataset per record equal to ``simulate`` of that
     record alone: same variables, coordinates, attributes and status; values within round-off (the
-    lockstep products sum in another order than the one-record loop); LQG records draw their own noise."""
+    lockstep products sum in another order than the one-record loop); LQG records draw their own noise.
+    Without energies the lockstep loop keeps the k-th steps and takes the peaks itself where the records
+    run together."""
     setup = paper_case("sac9", case, gap=0.02)
     recs = _records()
-    kw = {"devices": setup.devices, "controller": setup.controller, "keep_every": keep_every, "energy": True}
+    kw = {"devices": setup.devices, "controller": setup.controller, "keep_every": keep_every, "energy": energy}
     got = simulate(setup.model, recs, separate=True, **kw)
     assert len(got) == len(recs)
     for rec, ds in zip(recs, got, strict=True):
@@ -137,3 +141,61 @@ def test_bad_step_counts_are_typed_errors() -> None:
     for bad in (np.where(lengths == lengths.min(), 0, lengths), lengths + inputs.shape[1], lengths * 1.0):
         with pytest.raises(InvalidInputError, match="n_steps"):
             simulate_devices_compiled(*args, n_steps=bad)
+
+
+@pytest.mark.parametrize("case", ["lqr", "mhf"])
+def test_the_lockstep_loop_keeps_every_kth_step_and_the_peaks_of_every_step(case: str) -> None:
+    """With ``keep`` and ``peaks`` the lockstep loop writes only every k-th step, equal to those steps of the
+    dense history, and takes the peaks of every step, equal to :func:`vfcc.simulate.response.step_peaks` of
+    the dense history (its floor accelerations come from the step's own product: round-off)."""
+    from vfcc.simulate.response import step_peaks
+
+    setup, disc, inputs, lengths = _batch(case)
+    model = setup.model
+    nt = int(lengths.max())
+    inputs = np.ascontiguousarray(inputs[:, :nt])
+    x0 = np.zeros((len(lengths), 6 * model.n))
+    args = (model, disc, inputs, x0, setup.devices, setup.controller)
+    dense = simulate_devices_compiled(*args, threads=2, lockstep=True)
+    peaks = np.zeros((len(lengths), 2 * model.n + 4 * model.n_nodes))
+    kept = simulate_devices_compiled(*args, threads=2, lockstep=True, keep=7, peaks=peaks)
+    for a, b in zip(kept, dense, strict=True):
+        assert a.shape == b[:, ::7].shape
+        scale = max(float(np.abs(b).max()), 1e-300)
+        assert float(np.abs(a - b[:, ::7]).max()) <= 1e-12 * scale
+    cols = np.flatnonzero(np.any(inputs != 0.0, axis=(0, 1)))
+    want = step_peaks(model, model.state_space(), dense[0], np.ascontiguousarray(inputs[:, :, cols]), cols, dense[1:])
+    n, nc = model.n, model.n_nodes
+    i0 = 0
+    for name, width in (("floor_acceleration", n), ("drift_ratio", n), ("cladding_displacement", nc),
+                        ("device_force", nc), ("command", nc), ("bumper_indentation", nc)):  # fmt: skip
+        np.testing.assert_allclose(peaks[:, i0 : i0 + width], want[name], rtol=1e-12, atol=1e-300)
+        i0 += width
+    assert float(want["bumper_indentation"].max()) > 0.0  # some record is in contact
+    with pytest.raises(InvalidInputError, match="keep"):
+        simulate_devices_compiled(*args, lockstep=False, keep=7)
+    with pytest.raises(ShapeMismatchError, match="peaks"):
+        simulate_devices_compiled(*args, lockstep=True, peaks=peaks[:, :3])
+
+
+@pytest.mark.parametrize("case", ["on", "lqr"])
+def test_a_run_keeping_every_kth_step_without_energies_equals_the_whole_run(case: str) -> None:
+    """``simulate(keep_every=k, energy=False)`` of several records (the lockstep loop keeps the k-th steps and
+    takes the peaks, in time chunks) equals the whole run: its peaks over every step and its kept steps."""
+    from vfcc import metrics
+    from vfcc.simulate.chunks import PEAK_HISTORIES, simulate_decimated
+
+    setup = paper_case("sac9", case, gap=0.02)
+    recs = [Excitation(dt=DT, ground_acceleration=r.ground_acceleration[:600], name=r.name) for r in _records()]
+    kw = {"devices": setup.devices, "controller": setup.controller, "energy": False}
+    whole = simulate(setup.model, recs, **kw)
+    for chunk in (None, 70):
+        kept = simulate_decimated(setup.model, recs, keep_every=10, chunk_steps=chunk, **kw)
+        for name, dim in PEAK_HISTORIES.items():
+            want = np.abs(whole[name]).max("time").transpose("record", dim).values
+            np.testing.assert_allclose(kept[metrics.peak_name(name)].values, want, rtol=1e-12, atol=1e-300)
+        sampled = whole.isel(time=slice(0, None, 10))
+        np.testing.assert_allclose(kept["time"].values, sampled["time"].values, rtol=0, atol=1e-12)
+        for name in whole.data_vars:
+            scale = max(float(np.abs(whole[name]).max()), 1e-300)
+            assert float(np.abs(kept[name].values - sampled[name].values).max()) <= 1e-12 * scale, name

@@ -538,6 +538,31 @@ def _record_steps(
         w_cur, w_next = w_next, w_cur
 
 
+# The one running-peak update and the one drift-ratio formula of the compiled passes (the output passes of
+# vfcc.simulate.modal and .response, and the lockstep loop's own peaks).
+
+
+@njit(cache=True, nogil=True, inline="always")
+def abs_max_into(value: float, peaks: FloatArray, j: int) -> None:  # pragma: no cover - compiled
+    """peaks[j] = max(peaks[j], |value|), a NaN propagating (the rule of :func:`vfcc.metrics._abs_peaks`):
+    the one update of the running peaks of the compiled passes."""
+    a = abs(value)
+    if a > peaks[j] or a != a:
+        peaks[j] = a
+
+
+@njit(cache=True, nogil=True)
+def drift_rows(x: FloatArray, heights: FloatArray, k0: int, k1: int, drift: FloatArray) -> None:  # pragma: no cover
+    """Interstory drift ratios drift[k, i] = (x[k, i] − x[k, i−1]) / h_i (x[k, −1] = 0: the ground) of the
+    floor displacements x[k, :r] (rows k0 <= k < k1, [m]; r = drift.shape[1]) and story heights h [m]:
+    the one implementation of the formula (:func:`vfcc.simulate.response.drift_ratios`, the modal output
+    pass, the acceleration pass). Not inlined, not fast-math: the same rounding from every caller."""
+    for k in range(k0, k1):
+        drift[k, 0] = x[k, 0] / heights[0]
+        for i in range(1, drift.shape[1]):
+            drift[k, i] = (x[k, i] - x[k, i - 1]) / heights[i]
+
+
 #: Lanes (nodes × records) that the device passes of :func:`nonlinear_kernel_lockstep` take at a time: the
 #: vector width of AVX-512 doubles. Fewer would leave the last lanes to the scalar remainder of the
 #: vectorised loops, whose round-off (fast-math) differs, so that a record's result would depend on its
@@ -591,9 +616,13 @@ def nonlinear_kernel_lockstep(
     forces: FloatArray,
     commands: FloatArray,
     indents: FloatArray,
+    keep: int,
+    peaks: FloatArray,
+    heights: FloatArray,
 ) -> None:  # pragma: no cover
     """:func:`nonlinear_kernel` for groups of records advanced together (:func:`lockstep_group`), each
-    record for its own number of steps.
+    record for its own number of steps, keeping every ``keep``-th step and (optionally) the peaks of every
+    step.
 
     The same step, the same device laws and controllers (all kinds but LQG), in physical coordinates.
     Per step the working vectors of a group are the rows of W (G × size) and the step is one
@@ -623,12 +652,23 @@ def nonlinear_kernel_lockstep(
     of the one-record loop; it differs from the one-record loop only by the summation order of the
     products (dense dgemm rows instead of the column bands).
 
-    Shapes as :func:`nonlinear_kernel` (``device_state`` too): u (B, nt, m), s0 (B, N); states (B, nt, N),
-    the rest (B, nt, nc); n_steps (B,) int64, order (R,) int64.
+    Only the steps k = 0, ``keep``, 2 ``keep``, … < n_steps[b] are written, at row k / ``keep`` of the outputs
+    (nothing of the steps between is stored). With ``peaks`` (B, 2n + 4 nc) (else (B, 0)) the loop also
+    takes the max over every step of |·| into it (:func:`vfcc.simulate.modal.abs_max_into`, from the values
+    it holds): [floor accelerations (n) | drift ratios (n, :func:`vfcc.simulate.modal.drift_rows` with the
+    story ``heights``) | cladding displacements x_c (nc) | forces | commands | indentations (nc)], the peaks of
+    :func:`vfcc.simulate.response.step_peaks`; the floor accelerations C X_k + E F_k + D u_k are the last n
+    columns of ``step_t`` (its rows at the positions of w_k), so that the step's product gives them too.
+
+    Shapes as :func:`nonlinear_kernel` (``device_state`` too): u (B, nt, m), s0 (B, N); states (B, kept, N),
+    the rest (B, kept, nc), kept = (nt − 1) // ``keep`` + 1; n_steps (B,) int64, order (R,) int64.
     """
     m = u.shape[2]
     n_s = s0.shape[1]
     nc = forces.shape[2]
+    nt = u.shape[1]
+    track = peaks.shape[1] > 0
+    n_fl = heights.shape[0] if track else 0
     lanes = lane_nodes.shape[1]
     state_pos, force_pos, u0_pos, u1_pos = layout
     n_q = ctrl_t.shape[1]
@@ -636,6 +676,8 @@ def nonlinear_kernel_lockstep(
     n_rows = -(-group // ROW_ALIGN) * ROW_ALIGN  # the rows of the products (those beyond the group stay 0)
     w = np.zeros((n_rows, step_t.shape[0]))
     s = np.zeros((n_rows, n_s))
+    s_next = np.zeros((n_rows, step_t.shape[1]))  # s_{k+1} and (with peaks) the floor accelerations of step k
+    drift = np.zeros((n_rows, n_fl))
     q = np.zeros((max(n_rows, -(-lanes // nc)), nc))  # its flat view covers the padded lanes
     q_lanes = q.reshape(q.size)
     xc = np.zeros(lanes)
@@ -671,7 +713,6 @@ def nonlinear_kernel_lockstep(
             for i in range(n_s):
                 s[g, i] = s0[b, i]
                 w[g, state_pos[i]] = s0[b, i]
-            states[b, 0] = s0[b]
         active = ng  # lanes still running at step k: the first ones (non-increasing lengths)
         for k in range(length[0]):
             while active > 0 and length[active - 1] <= k:
@@ -694,31 +735,71 @@ def nonlinear_kernel_lockstep(
             dkn.friction_pass(vc[:n_l], command[:n_l], lane_nodes, decay, dt, z[:n_l], level[:n_l], force[:n_l])
             dkn.bumper_pass(xc[:n_l], vc[:n_l], lane_bump, lane_has_bump, lane_limits, v_imp[:n_l], force[:n_l],
                             indent[:n_l])  # fmt: skip
-            for g in range(active):
-                b = rec[g]
-                for j in range(nc):
-                    commands[b, k, j] = command[g * nc + j]
-                    forces[b, k, j] = force[g * nc + j]
-                    indents[b, k, j] = indent[g * nc + j]
+            if k % keep == 0:
+                _store_kept(s, command, force, indent, rec, active, k // keep, (states, forces, commands, indents))
+            if track:
+                drift_rows(s, heights, 0, active, drift)
+                _lane_peaks(s, drift, command, force, indent, rec, active, n_fl, peaks)
             going = active  # lanes that take the step to k + 1
             while going > 0 and length[going - 1] <= k + 1:
                 going -= 1
-            if going == 0:
+            stepping = active if track else going  # (the last step's floor accelerations come from the product)
+            if stepping == 0:
                 break
-            for g in range(going):
+            for g in range(stepping):
                 b = rec[g]
                 for j in range(nc):
                     w[g, force_pos[j]] = force[g * nc + j]
                 for c in range(m):
                     w[g, u0_pos[c]] = u[b, k, c]
-                    w[g, u1_pos[c]] = u[b, k + 1, c]
-            rows = n_rows if going == ng else min(n_rows, -(-going // ROW_ALIGN) * ROW_ALIGN)
-            np.dot(w[:rows], step_t, s[:rows])
+                    w[g, u1_pos[c]] = u[b, k + 1, c] if k + 1 < nt else 0.0
+            rows = n_rows if stepping == ng else min(n_rows, -(-stepping // ROW_ALIGN) * ROW_ALIGN)
+            np.dot(w[:rows], step_t, s_next[:rows])
+            if track:
+                for g in range(active):
+                    for i in range(n_fl):
+                        abs_max_into(s_next[g, n_s + i], peaks[rec[g]], i)
             for g in range(going):
-                sn = states[rec[g], k + 1]
                 for i in range(n_s):
-                    sn[i] = s[g, i]
-                    w[g, state_pos[i]] = s[g, i]
+                    s[g, i] = s_next[g, i]
+                    w[g, state_pos[i]] = s_next[g, i]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _store_kept(
+    s: FloatArray, command: FloatArray, force: FloatArray, indent: FloatArray, rec: np.ndarray, active: int,
+    row: int, outputs: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+) -> None:  # pragma: no cover  # fmt: skip
+    """The state and the device lanes of the ``active`` rows of a lockstep group into output ``row`` of their
+    records ``rec``."""
+    states, forces, commands, indents = outputs
+    nc = forces.shape[2]
+    for g in range(active):
+        b = rec[g]
+        states[b, row] = s[g, : states.shape[2]]
+        for j in range(nc):
+            commands[b, row, j] = command[g * nc + j]
+            forces[b, row, j] = force[g * nc + j]
+            indents[b, row, j] = indent[g * nc + j]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _lane_peaks(
+    s: FloatArray, drift: FloatArray, command: FloatArray, force: FloatArray, indent: FloatArray, rec: np.ndarray,
+    active: int, n_fl: int, peaks: FloatArray,
+) -> None:  # pragma: no cover  # fmt: skip
+    """The running peaks (layout of :func:`nonlinear_kernel_lockstep`) of one step's drift ratios, cladding
+    displacements and device lanes of the ``active`` rows of a lockstep group."""
+    nc = (peaks.shape[1] - 2 * n_fl) // 4
+    for g in range(active):
+        p = peaks[rec[g]]
+        for i in range(n_fl):
+            abs_max_into(drift[g, i], p, n_fl + i)
+        for j in range(nc):
+            abs_max_into(s[g, n_fl + j], p, 2 * n_fl + j)
+            abs_max_into(force[g * nc + j], p, 2 * n_fl + nc + j)
+            abs_max_into(command[g * nc + j], p, 2 * n_fl + 2 * nc + j)
+            abs_max_into(indent[g * nc + j], p, 2 * n_fl + 3 * nc + j)
 
 
 @njit(cache=True, nogil=True, inline="always")

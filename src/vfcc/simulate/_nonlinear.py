@@ -75,7 +75,7 @@ from . import _kernels
 from .discretize import DiscreteModel, discretize, foh_zoh_matrices
 from .loads import Excitation
 from .modal import ModalForm, modal_form
-from .response import batch_loads, loads_response_dataset, response_dataset
+from .response import batch_loads, loads_response_dataset, output_maps, response_dataset
 
 _P = TypeVar("_P", bound=Hashable)
 
@@ -380,6 +380,8 @@ def simulate_devices_compiled(
     noise: FloatArray | None = None,
     columns: np.ndarray | None = None,
     n_steps: np.ndarray | None = None,
+    keep: int = 1,
+    peaks: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """States (B, nt, 6n), device forces, commands and bumper indentations (B, nt, 2n), compiled.
 
@@ -409,6 +411,12 @@ def simulate_devices_compiled(
     and its ``device_state`` is taken at the start of its own last step. In lockstep the records are
     sorted by length, a group's finished records drop out of its products, and the longest record of a
     group continues alone in the one-record loop once the others have ended (:func:`_run_lockstep`).
+
+    ``keep`` > 1 or ``peaks`` (lockstep only): the outputs hold only the steps 0, ``keep``, 2 ``keep``, …
+    ((B, (nt − 1) // keep + 1, ·)), and ``peaks`` (B, 2n + 4·2n) receives the max over every step of |·| of
+    the floor accelerations, drift ratios, cladding displacements, forces, commands and indentations
+    (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`; it must start at 0 or hold earlier peaks):
+    nothing of the other steps is written. A group's longest record then stays in the group to its end.
     """
     _check(model, devices, controller)
     n, nc = model.n, model.n_nodes
@@ -443,16 +451,21 @@ def simulate_devices_compiled(
         raise ShapeMismatchError(
             "device_state", f"shape {device_state.shape}", f"C-contiguous ({n_rec}, {3 * nc + cstate.size})"
         )
-    states = np.empty((n_rec, nt, n_s))
-    forces = np.zeros((n_rec, nt, nc))
-    commands = np.zeros((n_rec, nt, nc))
-    indents = np.zeros((n_rec, nt, nc))
-
     lqg = controller.code == dk.KIND_CLIPPED_LQG
     if lockstep is None:
         lockstep = n_rec > 1 and form is None and not lqg
     if lockstep and (form is not None or lqg):
         raise InvalidInputError("lockstep", lockstep, "False with modal coordinates or an LQG estimator")
+    in_loop = keep != 1 or peaks is not None
+    if in_loop and not lockstep:
+        raise InvalidInputError("keep", keep, "1 and no peaks unless the records run in lockstep")
+    if peaks is not None and peaks.shape != (n_rec, 2 * n + 4 * nc):
+        raise ShapeMismatchError("peaks", f"shape {peaks.shape}", f"({n_rec}, {2 * n + 4 * nc})")
+    n_kept = (nt - 1) // keep + 1
+    states = np.empty((n_rec, n_kept, n_s))
+    forces = np.zeros((n_rec, n_kept, nc))
+    commands = np.zeros((n_rec, n_kept, nc))
+    indents = np.zeros((n_rec, n_kept, nc))
 
     def one_record(b0: int, b1: int, k0: int, k1: int, start: FloatArray) -> None:
         """Records b0 … b1 − 1 over steps k0 … k1 − 1 from the loop states ``start`` (b1 − b0, N)."""
@@ -465,9 +478,10 @@ def simulate_devices_compiled(
         )  # fmt: skip
 
     if lockstep:
+        kept = (keep, peaks, _acceleration_step(model, discrete, maps, active) if peaks is not None else None)
         _run_lockstep(maps, controller, (u, s0, params, device_state, discrete.dt, threads),
                       (nodes, decay, bump, has_b, limits, lugre.shape[1]), (states, forces, commands, indents),
-                      lengths, one_record)  # fmt: skip
+                      lengths, one_record, kept)  # fmt: skip
     elif uniform:
         _kernels.run_parallel(lambda b0, b1: one_record(b0, b1, 0, nt, s0[b0:b1]), n_rec, threads)
     else:  # each record over its own steps
@@ -482,7 +496,7 @@ def simulate_devices_compiled(
             states[b, : lengths[b]] = states[b, : lengths[b]] @ form.T.T
         if lengths[b] < nt:  # no free vibration after a record's end
             for out in (states, forces, commands, indents):
-                out[b, lengths[b] :] = np.nan
+                out[b, (lengths[b] - 1) // keep + 1 :] = np.nan
     return states, forces, commands, indents
 
 
@@ -506,6 +520,7 @@ def _run_lockstep(
     outputs: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     lengths: np.ndarray,
     one_record: Callable[[int, int, int, int, FloatArray], None],
+    kept: tuple[int, FloatArray | None, tuple[FloatArray, FloatArray] | None] = (1, None, None),
 ) -> None:
     """The records of ``run`` = (u, s0, controller parameters, device_state, dt, threads) in lockstep
     groups (:func:`vfcc.simulate._kernels.nonlinear_kernel_lockstep`), the groups shared among threads,
@@ -517,16 +532,18 @@ def _run_lockstep(
     step alone in the one-record loop ``one_record(b, b + 1, k0, k1, start)``, continued exactly as a time
     chunk is (its state and device state at that step). The node ``tables`` (nodes, decay, bumpers,
     has_bumper, contact limits, columns of the LuGre table) are repeated once per record of a group (the
-    kernel's lanes, :func:`_lane_tables`)."""
+    kernel's lanes, :func:`_lane_tables`). ``kept`` = (keep, peaks, the step with the floor accelerations'
+    columns): the kernel's kept steps and peaks (no record then continues in the one-record loop)."""
     u, s0, params, device_state, dt, threads = run
     nodes, decay, bump, has_b, limits, lugre_width = tables
     states, forces, commands, indents = outputs
     n_rec, nc = u.shape[0], forces.shape[2]
     group = _kernels.lockstep_group(n_rec)
+    keep, peaks, step_acc = kept
     order = np.argsort(-lengths, kind="stable").astype(np.int64)
     in_group = lengths.copy()  # the steps each record runs in its group
     tails: list[tuple[int, int]] = []  # (record, first step alone)
-    if np.any(lengths != lengths[0]):
+    if np.any(lengths != lengths[0]) and keep == 1 and peaks is None:
         for r0 in range(0, n_rec, group):
             lead = int(order[r0])
             second = int(lengths[order[r0 + 1]]) if r0 + 1 < min(n_rec, r0 + group) else 0
@@ -538,11 +555,14 @@ def _run_lockstep(
     lane_nodes, lane_params, lane_bump, lane_has_bump, lane_limits = _lane_tables(
         (nodes, params, bump, has_b, limits), group, dt, lugre_width)
 
+    no_peaks = np.zeros((n_rec, 0))
+
     def run_groups(g0: int, g1: int) -> None:
         _kernels.nonlinear_kernel_lockstep(
-            maps.step_t, maps.layout, maps.read_index, ctrl_t, u, s0, in_group, order[g0 * group : g1 * group],
-            group, controller.code, lane_params, device_state, lane_nodes, decay, lane_bump, lane_has_bump,
-            lane_limits, dt, states, forces, commands, indents,
+            maps.step_t if step_acc is None else step_acc[0], maps.layout, maps.read_index, ctrl_t, u, s0, in_group,
+            order[g0 * group : g1 * group], group, controller.code, lane_params, device_state, lane_nodes, decay,
+            lane_bump, lane_has_bump, lane_limits, dt, states, forces, commands, indents, keep,
+            no_peaks if peaks is None else peaks, np.zeros(0) if step_acc is None else step_acc[1],
         )  # fmt: skip
 
     def run_tails(t0: int, t1: int) -> None:
@@ -554,6 +574,26 @@ def _run_lockstep(
     _kernels.run_parallel(run_groups, -(-order.size // group), threads)
     if tails:
         _kernels.run_parallel(run_tails, len(tails), threads)
+
+
+def _acceleration_step(
+    model: StructureModel, discrete: DiscreteModel, maps: _LoopMaps, active: np.ndarray
+) -> tuple[FloatArray, FloatArray]:
+    """The lockstep step with the floor accelerations' columns (size × (6n + n): [``maps.step_t`` | A_wᵀ] with
+    A_w w_k = C X_k + E F_k + D u_k, :func:`vfcc.simulate.response.output_maps` placed at the positions of w)
+    and the story heights [m] (memoised on ``discrete``)."""
+    key = ("lockstep-accelerations", active.tobytes())
+    cached = discrete._cache.get(key)
+    if cached is None:
+        out = output_maps(model, model.state_space())
+        state_pos, force_pos, u0_pos, _ = maps.layout
+        acc = np.zeros((maps.step_t.shape[0], model.n))
+        acc[state_pos] = out.accel.T
+        acc[force_pos] = out.accel_forces.T
+        acc[u0_pos] = out.accel_loads[:, active].T
+        heights = np.ascontiguousarray(model.building.story_heights, dtype=float)
+        cached = discrete._cache[key] = (np.ascontiguousarray(np.hstack([maps.step_t, acc])), heights)
+    return cached  # type: ignore[return-value]
 
 
 def _lane_tables(

@@ -42,7 +42,7 @@ from ._nonlinear import (
     record_batch,
     simulate_devices_compiled,
 )
-from .discretize import discretize
+from .discretize import DiscreteModel, discretize
 from .loads import Excitation
 from .response import loads_response_dataset, step_peaks
 
@@ -157,7 +157,11 @@ def _decimated_parts(
     A chunk runs the records that have steps left in it (each to its own end inside it), continued from
     the last state and device state of the chunk before; its size is :data:`CHUNK_VALUES` / (records
     running × states) unless ``chunk_given``, a multiple of ``keep``. ``separate_noise``: each record's
-    LQG noise is drawn as for its own run (else the batch's draw, as :func:`simulate_with_devices`)."""
+    LQG noise is drawn as for its own run (else the batch's draw, as :func:`simulate_with_devices`).
+
+    Without ``energy``, a chunk of several records that all run to its end under a controller of the
+    lockstep loop (not LQG) is kept by the loop itself (:func:`_in_loop_chunk`: it holds ``keep`` times more
+    steps for the same memory); such a chunk ends at the first record's end, or before it on a kept step."""
     ctrl, dt, x = run.controller, run.dt, run.x0.copy()
     n_rec, nt = run.loads.shape[0], int(lengths.max())
     n_s = 6 * model.n
@@ -167,39 +171,110 @@ def _decimated_parts(
     kept: list[dict[str, list[np.ndarray]]] = [{} for _ in range(n_rec)]
     peaks: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
     offsets: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
+    in_loop = not energy and ctrl.observer is None
     k0 = 0
     while k0 < nt - 1:
         live = np.flatnonzero(lengths - 1 > k0)  # the records with steps left
-        chunk = chunk_given if chunk_given is not None else CHUNK_VALUES // (live.size * n_s)
-        chunk = max(keep, chunk - chunk % keep)
-        k1 = min(k0 + chunk, nt - 1)
-        ends = np.minimum(lengths[live] - 1, k1)  # each record's last step in this chunk
-        steps = ends - k0 + 1
+        first, final = int(lengths[live].min()) - 1, int(lengths[live].max()) - 1
+        limit = first if first == final else first // keep * keep  # (a later chunk starts on a kept step)
         whole = live.size == n_rec
-        loads = np.ascontiguousarray(run.loads[:, k0 : k1 + 1] if whole else run.loads[live, k0 : k1 + 1])
         state = carry if whole else np.ascontiguousarray(carry[live])
-        out = simulate_devices_compiled(
-            model, discrete, loads, np.ascontiguousarray(x if whole else x[live]), devices, ctrl,
-            device_state=state, noise=np.ascontiguousarray(noise[live, k0 : k1 + 1]), columns=run.columns,
-            n_steps=None if np.all(steps == k1 - k0 + 1) else steps,
-        )  # the run's load columns for every chunk (no scan per chunk)  # fmt: skip
+        start = np.ascontiguousarray(x if whole else x[live])
+        if in_loop and live.size > 1 and limit > k0:
+            chunk = chunk_given if chunk_given is not None else CHUNK_VALUES * keep // (live.size * n_s)
+            k1 = min(k0 + max(keep, chunk - chunk % keep), limit)
+            loads = np.ascontiguousarray(run.loads[:, k0 : k1 + 1] if whole else run.loads[live, k0 : k1 + 1])
+            x[live] = _in_loop_chunk(model, (discrete, run, devices), (k0, k1), loads, (start, state), keep, live,
+                                     lengths, (kept, peaks))  # fmt: skip
+        else:
+            chunk = chunk_given if chunk_given is not None else CHUNK_VALUES // (live.size * n_s)
+            k1 = min(k0 + max(keep, chunk - chunk % keep), nt - 1)
+            ends = np.minimum(lengths[live] - 1, k1)  # each record's last step in this chunk
+            steps = ends - k0 + 1
+            loads = np.ascontiguousarray(run.loads[:, k0 : k1 + 1] if whole else run.loads[live, k0 : k1 + 1])
+            out = simulate_devices_compiled(
+                model, discrete, loads, start, devices, ctrl, device_state=state,
+                noise=np.ascontiguousarray(noise[live, k0 : k1 + 1]), columns=run.columns,
+                n_steps=None if np.all(steps == k1 - k0 + 1) else steps,
+            )  # the run's load columns for every chunk (no scan per chunk)  # fmt: skip
+            x[live] = out[0][np.arange(live.size), steps - 1]
+            _keep_records(model, (run, devices), (k0, k1), loads, out, (live, steps, ends == lengths[live] - 1),
+                          keep, energy, (kept, peaks, offsets))  # fmt: skip
         if not whole:
             carry[live] = state
-        x[live] = out[0][np.arange(live.size), steps - 1]
-        last = ends == lengths[live] - 1
-        i0 = 0
-        while i0 < live.size:  # runs of records alike in this chunk: one pass each
-            i1 = i0 + 1
-            while i1 < live.size and live[i1] == live[i1 - 1] + 1 and steps[i1] == steps[i0] and last[i1] == last[i0]:
-                i1 += 1
-            n_k = int(steps[i0])
-            part = tuple(o[i0:i1, :n_k] if n_k == k1 - k0 + 1 else np.ascontiguousarray(o[i0:i1, :n_k]) for o in out)
-            rows = np.arange(0, n_k if last[i0] else n_k - 1, keep)
-            _keep_chunk(model, run, devices, (k0, k0 + n_k - 1), np.ascontiguousarray(loads[i0:i1, :n_k]), part,  # type: ignore[arg-type]
-                        rows, energy, (live[i0], live[i1 - 1] + 1), (kept, peaks, offsets))  # fmt: skip
-            i0 = i1
         k0 = k1
     return [{name: np.concatenate(v, axis=1) for name, v in one.items()} for one in kept], peaks
+
+
+def _keep_records(
+    model: StructureModel,
+    run_devices: tuple[_Batch, DeviceSet],
+    steps: tuple[int, int],
+    loads: FloatArray,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    records: tuple[np.ndarray, np.ndarray, np.ndarray],
+    keep: int,
+    energy: bool,
+    into: tuple[list[dict[str, list[np.ndarray]]], list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]],
+) -> None:
+    """:func:`_keep_chunk` of one chunk (steps k0 … k1, the loop's every-step ``out``) for its ``records`` =
+    (indices in the run, steps run in the chunk, whether it is their last chunk), one pass per run of
+    adjacent records alike."""
+    run, devices = run_devices
+    k0, k1 = steps
+    live, n_steps, last = records
+    i0 = 0
+    while i0 < live.size:
+        i1 = i0 + 1
+        while i1 < live.size and live[i1] == live[i1 - 1] + 1 and n_steps[i1] == n_steps[i0] and last[i1] == last[i0]:
+            i1 += 1
+        n_k = int(n_steps[i0])
+        part = tuple(o[i0:i1, :n_k] if n_k == k1 - k0 + 1 else np.ascontiguousarray(o[i0:i1, :n_k]) for o in out)
+        rows = np.arange(0, n_k if last[i0] else n_k - 1, keep)
+        _keep_chunk(model, run, devices, (k0, k0 + n_k - 1), np.ascontiguousarray(loads[i0:i1, :n_k]), part,  # type: ignore[arg-type]
+                    rows, energy, (int(live[i0]), int(live[i1 - 1]) + 1), into)  # fmt: skip
+        i0 = i1
+
+
+def _in_loop_chunk(
+    model: StructureModel,
+    context: tuple[DiscreteModel, _Batch, DeviceSet],
+    steps: tuple[int, int],
+    loads: FloatArray,
+    start: tuple[FloatArray, FloatArray],
+    keep: int,
+    live: np.ndarray,
+    lengths: np.ndarray,
+    into: tuple[list[dict[str, list[np.ndarray]]], list[dict[str, np.ndarray]]],
+) -> FloatArray:
+    """One chunk (steps k0 … k1, which every ``live`` record runs to its end) with its k-th steps kept and its
+    peaks over every step taken by the lockstep loop (``keep`` and ``peaks`` of
+    :func:`vfcc.simulate._nonlinear.simulate_devices_compiled`: nothing of the other steps is written), into
+    each record's kept histories and peaks (``into``). ``start`` = (states, device states) at k0, the latter
+    updated; returns the states at k1 (a kept step unless the chunk is the records' last)."""
+    discrete, run, devices = context
+    k1 = steps[1]
+    n, nc = model.n, model.n_nodes
+    x, state = start
+    kept, peaks = into
+    found = np.zeros((live.size, 2 * n + 4 * nc))
+    out = simulate_devices_compiled(model, discrete, loads, x, devices, run.controller, device_state=state,
+                                    columns=run.columns, keep=keep, peaks=found)  # fmt: skip
+    if not np.all(np.isfinite(found)):  # a non-finite state makes its drift peak non-finite
+        raise diverged(model, devices, run.dt)
+    widths = (("floor_acceleration", n), ("drift_ratio", n), ("cladding_displacement", nc), ("device_force", nc),
+              ("command", nc), ("bumper_indentation", nc))  # the kernel's layout  # fmt: skip
+    names = ("states", "device_force", "command", "bumper_indentation")
+    for i, b in enumerate(live):
+        last = lengths[b] - 1 == k1  # else k1 is the next chunk's first step
+        for name, values in zip(names, out, strict=True):
+            kept[b].setdefault(name, []).append(values[i : i + 1] if last else values[i : i + 1, :-1])
+        i0 = 0
+        for name, width in widths:
+            peak = found[i : i + 1, i0 : i0 + width]
+            peaks[b][name] = np.maximum(peaks[b][name], peak) if name in peaks[b] else peak
+            i0 += width
+    return out[0][:, -1]
 
 
 def _noise(model: StructureModel, run: _Batch, lengths: np.ndarray, separate: bool) -> FloatArray:

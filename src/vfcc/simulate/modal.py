@@ -19,7 +19,7 @@ from numba import njit
 from vfcc._validation import FloatArray
 from vfcc.errors import InvalidInputError
 
-from ._kernels import run_parallel
+from ._kernels import abs_max_into, drift_rows, run_parallel
 from .discretize import DiscreteModel
 from .loads import nonzero_columns
 
@@ -302,15 +302,6 @@ def _modal_kept_core(
 
 
 @njit(cache=True, nogil=True, inline="always")
-def abs_max_into(value: float, peaks: FloatArray, j: int) -> None:  # pragma: no cover - compiled
-    """peaks[j] = max(peaks[j], |value|), a NaN propagating (the rule of :func:`vfcc.metrics._abs_peaks`):
-    the one update of the running peaks of the compiled passes."""
-    a = abs(value)
-    if a > peaks[j] or a != a:
-        peaks[j] = a
-
-
-@njit(cache=True, nogil=True, inline="always")
 def _running_peaks(values: FloatArray, rows: int, peak: FloatArray) -> None:  # pragma: no cover - compiled
     """peak[j] = max(peak[j], max_{l < rows} |values[l, j]|) (:func:`abs_max_into`)."""
     for ll in range(rows):
@@ -337,18 +328,6 @@ def _modal_step(
         row[n_p + p] = coef[2, p] * a + coef[3, p] * b + (g0[n_p + p] * u0 + g1[n_p + p] * u1)
     for q in range(2 * n_p, row.shape[0]):
         row[q] = single_coef[q - 2 * n_p] * prev[q] + (g0[q] * u0 + g1[q] * u1)
-
-
-@njit(cache=True, nogil=True)
-def drift_rows(x: FloatArray, heights: FloatArray, k0: int, k1: int, drift: FloatArray) -> None:  # pragma: no cover
-    """Interstory drift ratios drift[k, i] = (x[k, i] − x[k, i−1]) / h_i (x[k, −1] = 0: the ground) of the
-    floor displacements x[k, :r] (rows k0 <= k < k1, [m]; r = drift.shape[1]) and story heights h [m]:
-    the one implementation of the formula (:func:`vfcc.simulate.response.drift_ratios`, the modal output
-    pass, the acceleration pass). Not inlined, not fast-math: the same rounding from every caller."""
-    for k in range(k0, k1):
-        drift[k, 0] = x[k, 0] / heights[0]
-        for i in range(1, drift.shape[1]):
-            drift[k, i] = (x[k, i] - x[k, i - 1]) / heights[i]
 
 
 @njit(cache=True, nogil=True)
