@@ -47,7 +47,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _record import DEFAULT_RECORDS, Record, ground_motion, run_in_checkout
 from vfcc.control.cases import CaseSetup, paper_case
 from vfcc.metrics import _abs_peaks
-from vfcc.simulate import Excitation, _kernels, discretize, response, simulate
+from vfcc.simulate import Excitation, _kernels, chunks, discretize, response, simulate
 from vfcc.simulate._nonlinear import _device_dataset, _prepare, simulate_devices_compiled
 from vfcc.structure.model import StructureModel
 
@@ -274,6 +274,13 @@ def main() -> None:
             simulate(model, excitations, devices=setup.devices, controller=setup.controller, energy=False,
                      keep_every=keep)  # fmt: skip
             record.time(f"simulate 2 threads energy=False keep_every={keep}", time.perf_counter() - t0)
+        for in_loop in (False, True):  # the k-th steps and the peaks kept by the loop itself, or not (same run)
+            chunks.IN_LOOP_KEEP = in_loop
+            t0 = time.perf_counter()
+            simulate(model, excitations, devices=setup.devices, controller=setup.controller, energy=False,
+                     keep_every=4)  # fmt: skip
+            label = "in the loop" if in_loop else "every step written"
+            record.time(f"simulate 2 threads energy=False keep_every=4, {label}", time.perf_counter() - t0)
         shared = response.run_parallel  # the reference: the response pass on one thread (as before 21:55)
         response.run_parallel = lambda run, n, threads=None: run(0, n)  # type: ignore[assignment]
         t0 = time.perf_counter()
@@ -291,6 +298,13 @@ def main() -> None:
     record.result("ms per simulation, loop on 2 threads", 1e3 * t2 / args.batch)
     record.result("ms per simulation, simulate on 2 threads", 1e3 * t_sim / args.batch)
     record.result("ms per simulation, simulate on 2 threads, keep_every=4", 1e3 * t_kept / args.batch)
+    t_written = record.best("simulate 2 threads energy=False keep_every=4, every step written")
+    t_in_loop = record.best("simulate 2 threads energy=False keep_every=4, in the loop")
+    record.ratio("simulate keep_every=4: every step written / kept in the loop", t_written / t_in_loop, "")
+    record.result("ms per simulation, simulate on 2 threads, keep_every=4, kept in the loop",
+                  1e3 * t_in_loop / args.batch)
+    print(f"simulate keep_every=4 (2 threads): every step written {1e3 * t_written / args.batch:.1f} ms, kept in the "
+          f"loop {1e3 * t_in_loop / args.batch:.1f} ms per simulation ({t_written / t_in_loop:.2f}x; goal <= 30 ms)")
     t_serial = record.best("simulate 2 threads energy=False, response pass on 1 thread")
     record.ratio("simulate: response pass on 1 thread / shared among the threads", t_serial / t_sim, "")
     for group in GROUPS:

@@ -62,6 +62,10 @@ PEAK_HISTORIES: dict[str, str] = {
 #: chunk (+0.12 s of ≈ 7 s).
 CHUNK_VALUES = 1_500_000
 _CUMULATIVE = ("input_energy", "viscous_energy", "dissipated_energy")
+#: The lockstep loop keeps the k-th steps and takes the peaks itself where it can (:func:`_in_loop_chunk`);
+#: False: it writes every step and the chunk's peaks come from :func:`vfcc.simulate.response.step_peaks`
+#: (the same numbers up to round-off; ``benchmarks/bench_batch.py`` times both).
+IN_LOOP_KEEP = True
 
 
 def simulate_decimated(
@@ -171,7 +175,7 @@ def _decimated_parts(
     kept: list[dict[str, list[np.ndarray]]] = [{} for _ in range(n_rec)]
     peaks: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
     offsets: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
-    in_loop = not energy and ctrl.observer is None
+    in_loop = IN_LOOP_KEEP and not energy and ctrl.observer is None
     k0 = 0
     while k0 < nt - 1:
         live = np.flatnonzero(lengths - 1 > k0)  # the records with steps left
