@@ -103,10 +103,9 @@ def simulate_decimated(
     chunk_given = None if chunk_steps is None else positive_int("chunk_steps", chunk_steps)
     run = _prepare(model, batch, devices, controller, duration, initial_state)
     lengths = np.full(run.loads.shape[0], run.n_steps, dtype=np.int64)
-    parts = _decimated_parts(model, run, devices, keep, lengths, energy, chunk_given, separate_noise=False)
-    stacked = {name: np.concatenate([part[name] for part in parts[0]], axis=0) for name in parts[0][0]}
-    peaks = {name: np.concatenate([part[name] for part in parts[1]], axis=0) for name in PEAK_HISTORIES}
-    return _kept_dataset(model, run, batch, devices, stacked, peaks, keep)
+    kept, found = _decimated_parts(model, run, devices, keep, lengths, energy, chunk_given, separate_noise=False)
+    peaks = {name: np.concatenate([part[name] for part in found], axis=0) for name in PEAK_HISTORIES}
+    return _kept_dataset(model, run, batch, devices, dict(kept.arrays), peaks, keep)
 
 
 def simulate_decimated_records(
@@ -140,7 +139,8 @@ def simulate_decimated_records(
     out = []
     for b, exc in enumerate(batch):
         one = record_batch(run, b, int(lengths[b]), exc)
-        out.append(_kept_dataset(model, one, [exc], devices, kept[b], peaks[b], keep))
+        mine = {name: values[b : b + 1, : (lengths[b] - 1) // keep + 1] for name, values in kept.arrays.items()}
+        out.append(_kept_dataset(model, one, [exc], devices, mine, peaks[b], keep))
     return out
 
 
@@ -154,9 +154,9 @@ def _decimated_parts(
     chunk_given: int | None,
     *,
     separate_noise: bool,
-) -> tuple[list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]]:
-    """The time chunks of ``run``, record b over its first ``lengths[b]`` steps: per record, its kept
-    histories (name → (1, kept, …)) and its peaks over every step (name → (1, dim)).
+) -> tuple[_KeptRows, list[dict[str, np.ndarray]]]:
+    """The time chunks of ``run``, record b over its first ``lengths[b]`` steps: the kept histories of the
+    records (:class:`_KeptRows`) and, per record, its peaks over every step (name → (1, dim)).
 
     A chunk runs the records that have steps left in it (each to its own end inside it), continued from
     the last state and device state of the chunk before; its size is :data:`CHUNK_VALUES` / (records
@@ -172,7 +172,7 @@ def _decimated_parts(
     discrete = discretize(model.state_space(), dt, active_inputs=run.active, include_devices=True)
     carry = _kernels.device_state0(n_rec, _initial_levels(devices, ctrl), controller_arrays(ctrl, n_s)[2])
     noise = _noise(model, run, lengths, separate_noise)
-    kept: list[dict[str, list[np.ndarray]]] = [{} for _ in range(n_rec)]
+    kept = _KeptRows(n_rec, (nt - 1) // keep + 1)
     peaks: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
     offsets: list[dict[str, np.ndarray]] = [{} for _ in range(n_rec)]
     in_loop = IN_LOOP_KEEP and not energy and ctrl.observer is None
@@ -207,7 +207,23 @@ def _decimated_parts(
         if not whole:
             carry[live] = state
         k0 = k1
-    return [{name: np.concatenate(v, axis=1) for name, v in one.items()} for one in kept], peaks
+    return kept, peaks
+
+
+class _KeptRows:
+    """The kept samples of a run's records, one array (B, (nt − 1) // keep + 1, …) per history, filled chunk by
+    chunk: the kept steps of a chunk starting at step k0 (a multiple of ``keep``) are its rows from k0 / keep
+    on (a record's rows beyond its own last kept step are never filled)."""
+
+    def __init__(self, n_rec: int, n_kept: int) -> None:
+        self.n_rec, self.n_kept = n_rec, n_kept
+        self.arrays: dict[str, np.ndarray] = {}
+
+    def put(self, name: str, records: slice | np.ndarray, row0: int, values: np.ndarray) -> None:
+        """``values`` (records, rows, …) of history ``name`` into the ``records``' rows from ``row0`` on."""
+        if name not in self.arrays:
+            self.arrays[name] = np.empty((self.n_rec, self.n_kept, *values.shape[2:]), dtype=values.dtype)
+        self.arrays[name][records, row0 : row0 + values.shape[1]] = values
 
 
 def _keep_records(
@@ -219,7 +235,7 @@ def _keep_records(
     records: tuple[np.ndarray, np.ndarray, np.ndarray],
     keep: int,
     energy: bool,
-    into: tuple[list[dict[str, list[np.ndarray]]], list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]],
+    into: tuple[_KeptRows, list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]],
 ) -> None:
     """:func:`_keep_chunk` of one chunk (steps k0 … k1, the loop's every-step ``out``) for its ``records`` =
     (indices in the run, steps run in the chunk, whether it is their last chunk), one pass per run of
@@ -236,7 +252,7 @@ def _keep_records(
         part = tuple(o[i0:i1, :n_k] if n_k == k1 - k0 + 1 else np.ascontiguousarray(o[i0:i1, :n_k]) for o in out)
         rows = np.arange(0, n_k if last[i0] else n_k - 1, keep)
         _keep_chunk(model, run, devices, (k0, k0 + n_k - 1), np.ascontiguousarray(loads[i0:i1, :n_k]), part,  # type: ignore[arg-type]
-                    rows, energy, (int(live[i0]), int(live[i1 - 1]) + 1), into)  # fmt: skip
+                    (rows, keep), energy, (int(live[i0]), int(live[i1 - 1]) + 1), into)  # fmt: skip
         i0 = i1
 
 
@@ -249,7 +265,7 @@ def _in_loop_chunk(
     keep: int,
     live: np.ndarray,
     lengths: np.ndarray,
-    into: tuple[list[dict[str, list[np.ndarray]]], list[dict[str, np.ndarray]]],
+    into: tuple[_KeptRows, list[dict[str, np.ndarray]]],
 ) -> FloatArray:
     """One chunk (steps k0 … k1, which every ``live`` record runs to its end) with its k-th steps kept and its
     peaks over every step taken by the lockstep loop (``keep`` and ``peaks`` of
@@ -261,6 +277,7 @@ def _in_loop_chunk(
     n, nc = model.n, model.n_nodes
     x, state = start
     kept, peaks = into
+    k0 = steps[0]
     found = np.zeros((live.size, 2 * n + 4 * nc))
     out = simulate_devices_compiled(model, discrete, loads, x, devices, run.controller, device_state=state,
                                     columns=run.columns, keep=keep, peaks=found)  # fmt: skip
@@ -269,10 +286,16 @@ def _in_loop_chunk(
     widths = (("floor_acceleration", n), ("drift_ratio", n), ("cladding_displacement", nc), ("device_force", nc),
               ("command", nc), ("bumper_indentation", nc))  # the kernel's layout  # fmt: skip
     names = ("states", "device_force", "command", "bumper_indentation")
+    last = lengths[live] - 1 == k1  # else k1 is the next chunk's first step
+    whole = live.size == kept.n_rec and bool(np.all(last == last[0]))
+    for name, values in zip(names, out, strict=True):
+        if whole:  # (the common case: no fancy-index copies)
+            kept.put(name, slice(None), k0 // keep, values if last[0] else values[:, :-1])
+            continue
+        for ends, part in ((last, values), (~last, values[:, :-1])):
+            if np.any(ends):
+                kept.put(name, live[ends], k0 // keep, part[ends])
     for i, b in enumerate(live):
-        last = lengths[b] - 1 == k1  # else k1 is the next chunk's first step
-        for name, values in zip(names, out, strict=True):
-            kept[b].setdefault(name, []).append(values[i : i + 1] if last else values[i : i + 1, :-1])
         i0 = 0
         for name, width in widths:
             peak = found[i : i + 1, i0 : i0 + width]
@@ -301,19 +324,20 @@ def _keep_chunk(
     steps: tuple[int, int],
     loads: FloatArray,
     out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    rows: np.ndarray,
+    kept_rows: tuple[np.ndarray, int],
     energy: bool,
     records: tuple[int, int],
-    into: tuple[list[dict[str, list[np.ndarray]]], list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]],
+    into: tuple[_KeptRows, list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]],
 ) -> None:
     """Of one chunk of the ``records`` b0 … b1 − 1 of ``run`` (steps k0 … k1; their compact ``loads`` and
-    the loop's ``out``): the ``rows`` (steps) of the states and device variables (and, with ``energy``,
-    of the cumulative energies, continued from the previous chunk's last values) into each record's
-    ``kept``, and the running peaks of :data:`PEAK_HISTORIES` over every step (1, dim) into its ``peaks``
-    (``into`` = (kept, peaks, offsets), one entry per record of the run). No Dataset is built: the floor
+    the loop's ``out``; ``kept_rows`` = (rows, keep)): the ``rows`` (steps) of the states and device
+    variables (and, with ``energy``, of the cumulative energies, continued from the previous chunk's last
+    values) into ``kept``, and the running peaks of :data:`PEAK_HISTORIES` over every step (1, dim) into its ``peaks``
+    (``into`` = (kept, peaks, offsets), peaks and offsets per record of the run). No Dataset is built: the floor
     accelerations and drifts of every step are needed only for the peaks. A non-finite state is the
     run's divergence error."""
     kept, peaks, offsets = into
+    rows, keep = kept_rows
     b0, b1 = records
     states, forces, commands, indents = out
     try:  # one compiled pass over the chunk, no history of the floor accelerations or drifts
@@ -325,17 +349,21 @@ def _keep_chunk(
         k0, k1 = steps
         energies = energy_histories(model, states, run.inputs(k0, k1)[b0:b1], forces, run.dt, run.columns)
         histories.update(energies)
+    row0 = steps[0] // keep  # (k0 is a multiple of keep)
     for i, b in enumerate(range(b0, b1)):
         for name in PEAK_HISTORIES:
             peak = found[name][i : i + 1]
             peaks[b][name] = np.maximum(peaks[b][name], peak) if name in peaks[b] else peak
-        for name, values in histories.items():
+    for name, values in histories.items():
+        if name not in _CUMULATIVE:
+            kept.put(name, slice(b0, b1), row0, values[:, rows])
+            continue
+        for i, b in enumerate(range(b0, b1)):  # each chunk's sums start at 0: continue the previous ones
             one = values[i : i + 1]
-            if name in _CUMULATIVE:  # each chunk's sums start at 0: continue the previous ones
-                if name in offsets[b]:
-                    one = one + offsets[b][name][:, None, ...]
-                offsets[b][name] = one[:, -1].copy()
-            kept[b].setdefault(name, []).append(one[:, rows])
+            if name in offsets[b]:
+                one = one + offsets[b][name][:, None, ...]
+            offsets[b][name] = one[:, -1].copy()
+            kept.put(name, slice(b, b + 1), row0, one[:, rows])
 
 
 def _kept_dataset(
