@@ -17,17 +17,26 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+#: Every ``bench_*.py`` beside this file, with the arguments it runs with here (tests/test_benchmarks_listed.py
+#: checks that none is missing).
 BENCHMARKS: dict[str, list[str]] = {
     "bench_ceiling": [],
+    "bench_loop_parts": [],
     "bench_linear": [],
     "bench_nonlinear": [],
     "bench_batch": [],
     "bench_memory": [],
+    "bench_startup": [],
     "bench_reproduce": [],
+    "bench_figures": [],
+    "bench_histories": [],
     "bench_wind": [],
     "bench_sweep": ["--n", "100"],
     "bench_validity": [],
     "bench_overhead": [],
+    "bench_design": [],
+    "bench_study": [],
+    "bench_probabilistic": [],
 }
 
 
