@@ -8,7 +8,8 @@ code  meaning
 0     success
 1     a design or paper objective failed, only when ``--strict`` was given
 2     bad input (a typed :class:`vfcc.errors.VfccError` or a usage error)
-3     a run that is not valid (the simulation diverged or was flagged invalid)
+3     a run that is not valid (the simulation diverged or was flagged invalid) or could not finish
+      (a helper process stopped)
 130   interrupted (Ctrl-C)
 ===== =====================================================================
 
@@ -45,7 +46,7 @@ EXIT_INTERRUPTED = 130
 #: One-line description of the exit codes (shown in ``vfcc --help``).
 EXIT_CODES_HELP = (
     "Exit codes: 0 ok, 1 an objective failed (only with --strict), 2 bad input, "
-    "3 a run that is not valid, 130 interrupted."
+    "3 a run that is not valid or could not finish (a helper stopped), 130 interrupted."
 )
 
 
@@ -137,7 +138,7 @@ def user_errors(interrupted: str = "interrupted") -> Iterator[None]:
     """
     try:
         yield
-    except VfccError as exc:  # a SimulationError (a run that is not valid) exits with 3 (exit_code_of)
+    except VfccError as exc:  # a SimulationError or HelperProcessError exits with 3 (exit_code_of)
         fail(exc, exit_code_of(exc))
     except KeyboardInterrupt as exc:
         fail(exc if str(exc) else KeyboardInterrupt(interrupted), EXIT_INTERRUPTED)
