@@ -825,6 +825,13 @@ class _Batch:
         return out
 
 
+def record_lengths(run: _Batch, batch: Sequence[Excitation], duration: float | None) -> np.ndarray:
+    """Steps of each record's own run (B,): its own samples, or ``duration``'s steps when given (never more
+    than ``run.n_steps``)."""
+    own = [exc.n_samples for exc in batch] if duration is None else [run.n_steps] * len(batch)
+    return np.minimum(np.asarray(own, dtype=np.int64), run.n_steps)
+
+
 def record_batch(run: _Batch, b: int, n_steps: int, excitation: Excitation) -> _Batch:
     """Record b of ``run`` over its first ``n_steps`` steps as the batch of its own run (its ``excitation``
     alone): its own nonzero load columns, initial state and name."""
@@ -994,8 +1001,7 @@ def simulate_with_devices_records(
         return [simulate_with_devices(model, [exc], initial_state=x, method=method, **kw)  # type: ignore[arg-type]
                 for exc, x in zip(batch, starts, strict=True)]  # fmt: skip
     run = _prepare(model, batch, devices, controller, duration, initial_state)
-    own = [exc.n_samples for exc in batch] if duration is None else [run.n_steps] * len(batch)
-    lengths = np.minimum(np.asarray(own, dtype=np.int64), run.n_steps)
+    lengths = record_lengths(run, batch, duration)
     state_space = model.state_space()
     discrete = discretize(state_space, run.dt, active_inputs=run.active, include_devices=True)
     out = simulate_devices_compiled(model, discrete, run.loads, run.x0, devices, run.controller,

@@ -40,6 +40,7 @@ from ._nonlinear import (
     diverged,
     energy_histories,
     record_batch,
+    record_lengths,
     simulate_devices_compiled,
 )
 from .discretize import DiscreteModel, discretize
@@ -133,8 +134,7 @@ def simulate_decimated_records(
     keep = positive_int("keep_every", keep_every, meaning="1 keeps every step")
     chunk_given = None if chunk_steps is None else positive_int("chunk_steps", chunk_steps)
     run = _prepare(model, batch, devices, controller, duration, initial_state)
-    own = [exc.n_samples for exc in batch] if duration is None else [run.n_steps] * len(batch)
-    lengths = np.minimum(np.asarray(own, dtype=np.int64), run.n_steps)
+    lengths = record_lengths(run, batch, duration)
     kept, peaks = _decimated_parts(model, run, devices, keep, lengths, energy, chunk_given, separate_noise=True)
     out = []
     for b, exc in enumerate(batch):
